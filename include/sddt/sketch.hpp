@@ -1,0 +1,62 @@
+#pragma once
+// A user's sketch: reading it (CSV or JSON), writing it, and the preparation steps the fit needs
+// (perimeter, area, orientation, arc-length resampling, light smoothing, normalisation).
+//
+// Points are the columns of a Matrix2Xd in the user's units. A "closed" polyline does not repeat
+// its first point: the closing segment joins the last column to the first.
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sddt/model.hpp"  // Normalisation
+
+namespace sddt {
+
+struct Sketch {
+  Eigen::Matrix2Xd points;          // as read, exact consecutive duplicates removed
+  std::string source;               // file name (or the name given to the stream readers)
+  std::vector<std::string> notes;   // clean-up done while reading, e.g. removed duplicates
+  std::vector<int> lines;           // 1-based source line of each point (same size as points)
+};
+
+// Reads a sketch, choosing the format by content ('{' or '[' first: JSON, else CSV). CSV: one
+// "x,y" per line (a comma, or else whitespace, between the two numbers), an optional header line,
+// '#' comments and blank lines. JSON: {"points": [[x, y], ...]} (or a bare [[x, y], ...]).
+// Throws sddt::InputError naming file:line (unreadable or empty file, non-numeric token, NaN or
+// Inf, a row with other than two columns, no points).
+Sketch ReadSketch(const std::string& path);
+Sketch ReadSketchCsv(std::istream& in, const std::string& source_name);
+Sketch ReadSketchJson(std::istream& in, const std::string& source_name);
+// Writes "x,y" then one row per point at full precision (%.17g), through a temporary file renamed
+// into place. Throws sddt::InputError when the file cannot be written.
+void WriteSketchCsv(const Eigen::Matrix2Xd& points, const std::string& path);
+
+// Closed-polyline measures (the last point joins the first).
+double Perimeter(const Eigen::Matrix2Xd& closed);
+double SignedArea(const Eigen::Matrix2Xd& closed);  // > 0 counter-clockwise
+// "ccw" or "cw" from the sign of the area ("ccw" for zero area).
+std::string Orientation(const Eigen::Matrix2Xd& closed);
+// Area-weighted centroid of the polygon; the vertex mean when the area is (relatively) zero.
+Eigen::Vector2d Centroid(const Eigen::Matrix2Xd& closed);
+
+// Cumulative arc length / perimeter at each vertex, in [0, 1), starting at 0.
+Eigen::VectorXd ArcLengthParameter(const Eigen::Matrix2Xd& closed);
+// n >= 3 points equally spaced by arc length along the closed polyline, the first at
+// closed.col(0), in the drawing direction. Every output point lies on the input polyline.
+Eigen::Matrix2Xd ResampleByArcLength(const Eigen::Matrix2Xd& closed, int n);
+// The same with n = max(3, round(perimeter / spacing)); spacing > 0 in sketch units.
+Eigen::Matrix2Xd ResampleBySpacing(const Eigen::Matrix2Xd& closed, double spacing);
+// Taubin lambda/mu smoothing (lambda = 0.5, mu = -0.53) of a closed polyline: removes jitter of a
+// few points' wavelength without the shrinking of plain Laplacian smoothing.
+Eigen::Matrix2Xd SmoothClosed(const Eigen::Matrix2Xd& closed, int iterations);
+
+// centre = Centroid(closed), scale = mean distance of the arc-length-resampled curve to the
+// centre, so the normalised sketch has mean radius 1. Throws sddt::InputError for a sketch of
+// zero size or non-finite points.
+Normalisation NormaliseSketch(const Eigen::Matrix2Xd& closed);
+// Batch versions of Normalisation::ToNormalised / FromNormalised.
+Eigen::Matrix2Xd ToNormalised(const Normalisation& normalisation, const Eigen::Matrix2Xd& points);
+Eigen::Matrix2Xd FromNormalised(const Normalisation& normalisation, const Eigen::Matrix2Xd& u);
+
+}  // namespace sddt

@@ -1,0 +1,130 @@
+#include "testing/shapes.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace sddt::testing {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
+
+Eigen::Matrix2Xd Ellipse(double a, double b, int n, double phase, const Eigen::Vector2d& centre) {
+  Eigen::Matrix2Xd p(2, n);
+  for (int k = 0; k < n; ++k) {
+    const double t = phase + 2.0 * kPi * k / n;
+    p.col(k) = centre + Eigen::Vector2d(a * std::cos(t), b * std::sin(t));
+  }
+  return p;
+}
+
+Eigen::Matrix2Xd Circle(double r, int n, double phase, const Eigen::Vector2d& centre) {
+  return Ellipse(r, r, n, phase, centre);
+}
+
+Eigen::Matrix2Xd RoundedSquare(double half_side, double corner_radius, int n) {
+  const double h = half_side, rc = std::clamp(corner_radius, 0.0, half_side);
+  const double straight = 2.0 * (h - rc);  // length of each straight side
+  const double arc = 0.5 * kPi * rc;       // length of each corner
+  const double side = straight + arc;
+  const double perimeter = 4.0 * side;
+  Eigen::Matrix2Xd p(2, n);
+  for (int k = 0; k < n; ++k) {
+    const double s = perimeter * k / n;
+    const int q = std::min(3, static_cast<int>(s / side));  // quarter: 0 right, 1 top, 2 left, 3 bottom
+    const double u = s - q * side;
+    // Local frame of quarter q: side runs along direction d from the start point, corner centre c.
+    const double angle = 0.5 * kPi * q;
+    const Eigen::Vector2d out(std::cos(angle), std::sin(angle));   // outward normal of the side
+    const Eigen::Vector2d along(-std::sin(angle), std::cos(angle));  // ccw tangent
+    Eigen::Vector2d point;
+    if (u <= straight) {
+      point = h * out + (-(h - rc) + u) * along;
+    } else {
+      const double phi = (u - straight) / std::max(rc, 1e-300);
+      const Eigen::Vector2d c = (h - rc) * out + (h - rc) * along;
+      point = c + rc * (std::cos(phi) * out + std::sin(phi) * along);
+    }
+    p.col(k) = point;
+  }
+  return p;
+}
+
+Eigen::Matrix2Xd Star(int tips, double r_outer, double r_inner, int points_per_edge) {
+  const int corners = 2 * tips;
+  std::vector<Eigen::Vector2d> c(corners);
+  for (int k = 0; k < corners; ++k) {
+    const double t = kPi * k / tips;
+    const double r = (k % 2 == 0) ? r_outer : r_inner;
+    c[k] = Eigen::Vector2d(r * std::cos(t), r * std::sin(t));
+  }
+  Eigen::Matrix2Xd p(2, corners * points_per_edge);
+  for (int k = 0; k < corners; ++k) {
+    for (int j = 0; j < points_per_edge; ++j) {
+      const double f = static_cast<double>(j) / points_per_edge;
+      p.col(k * points_per_edge + j) = (1.0 - f) * c[k] + f * c[(k + 1) % corners];
+    }
+  }
+  return p;
+}
+
+Eigen::Matrix2Xd FigureEight(int n) {
+  Eigen::Matrix2Xd p(2, n);
+  for (int k = 0; k < n; ++k) {
+    const double t = 2.0 * kPi * (k + 0.5) / n;
+    p.col(k) = Eigen::Vector2d(std::sin(t), std::sin(t) * std::cos(t));
+  }
+  return p;
+}
+
+Eigen::Matrix2Xd TouchingLoop() {
+  Eigen::Matrix2Xd p(2, 7);
+  p << 0, 4, 4, 3, 2, 1, 0,  //
+      0, 0, 4, 4, 0, 4, 4;
+  return p;
+}
+
+Eigen::Matrix2Xd SpiralCrossingChord(int n) {
+  const double t_end = 2.0 * kPi + 0.3;
+  Eigen::Matrix2Xd p(2, n);
+  for (int k = 0; k < n; ++k) {
+    const double t = t_end * k / (n - 1);
+    const double r = 1.0 + 0.01 * t / (2.0 * kPi);
+    p.col(k) = Eigen::Vector2d(r * std::cos(t), r * std::sin(t));
+  }
+  return p;
+}
+
+Eigen::Matrix2Xd CollinearPoints(int n) {
+  Eigen::Matrix2Xd p(2, n);
+  for (int k = 0; k < n; ++k) {
+    const double f = static_cast<double>(k) / std::max(1, n - 1);
+    p.col(k) = Eigen::Vector2d(f, 0.5 * f);
+  }
+  return p;
+}
+
+Eigen::Matrix2Xd BoxPoints(int n, double lo, double hi, unsigned seed) {
+  std::uint64_t state = 0x9E3779B97F4A7C15ull ^ seed;
+  auto next = [&state]() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  Eigen::Matrix2Xd p(2, n);
+  for (int k = 0; k < n; ++k) {
+    const double x = next();
+    const double y = next();
+    p.col(k) = Eigen::Vector2d(lo + (hi - lo) * x, lo + (hi - lo) * y);
+  }
+  return p;
+}
+
+Eigen::Matrix2Xd Transformed(const Eigen::Matrix2Xd& points, double s,
+                             const Eigen::Vector2d& offset) {
+  return (s * points).colwise() + offset;
+}
+
+Eigen::Matrix2Xd Reversed(const Eigen::Matrix2Xd& points) { return points.rowwise().reverse(); }
+
+}  // namespace sddt::testing

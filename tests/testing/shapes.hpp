@@ -1,0 +1,55 @@
+#pragma once
+// Synthetic closed sketches shared by the tests and benchmarks. Every shape is a Matrix2Xd of
+// points (columns) that does NOT repeat its first point at the end: the closing segment joins the
+// last column to the first. Shapes are deterministic (no randomness).
+#include <Eigen/Core>
+
+namespace sddt::testing {
+
+// Ellipse with semi-axes a (x) and b (y) centred at `centre`, n points counter-clockwise,
+// the first at angle `phase` (radians).
+Eigen::Matrix2Xd Ellipse(double a, double b, int n, double phase = 0.0,
+                         const Eigen::Vector2d& centre = Eigen::Vector2d::Zero());
+// Circle of radius r: Ellipse(r, r, n, phase, centre).
+Eigen::Matrix2Xd Circle(double r, int n, double phase = 0.0,
+                        const Eigen::Vector2d& centre = Eigen::Vector2d::Zero());
+
+// Square of side 2 * half_side centred at the origin with quarter-circle corners of radius
+// corner_radius (0 gives sharp corners), about n points spaced evenly by arc length, ccw.
+Eigen::Matrix2Xd RoundedSquare(double half_side, double corner_radius, int n);
+
+// Star polygon with `tips` tips alternating between radii r_outer and r_inner, each edge
+// subdivided into points_per_edge points, ccw; sharp corners at every tip and notch.
+Eigen::Matrix2Xd Star(int tips, double r_outer, double r_inner, int points_per_edge = 8);
+
+// Lemniscate of Gerono (x = sin t, y = sin t cos t) with n points (n even) sampled at
+// t = 2 pi (k + 1/2) / n, so it crosses itself at the origin in the interior of two segments:
+// the closing segment n - 1 and segment n / 2 - 1.
+Eigen::Matrix2Xd FigureEight(int n);
+inline constexpr int FigureEightCrossingSegmentA(int n) { return n / 2 - 1; }
+inline constexpr int FigureEightCrossingSegmentB(int n) { return n - 1; }
+
+// Two square rooms sharing one point: vertex 4, (2, 0), lies in the interior of segment 0 from
+// (0, 0) to (4, 0). Vertices: (0,0) (4,0) (4,4) (3,4) (2,0) (1,4) (0,4).
+Eigen::Matrix2Xd TouchingLoop();
+inline constexpr int kTouchingLoopVertex = 4;   // the vertex that touches
+inline constexpr int kTouchingLoopSegment = 0;  // the segment it touches
+
+// An outward spiral r = 1 + 0.01 t / (2 pi), t in [0, 2 pi + 0.3], with n points; the gap
+// between its ends is under 5 % of the perimeter, and the closing chord (segment n - 1) dips
+// inside r = 1 and crosses the spiral's first turn near angle 0.24 rad.
+Eigen::Matrix2Xd SpiralCrossingChord(int n);
+
+// n distinct points on the segment from (0, 0) to (1, 0.5): no enclosed area.
+Eigen::Matrix2Xd CollinearPoints(int n);
+
+// Deterministic pseudo-random points in the box [lo, hi]^2 (a fixed LCG, no global state).
+Eigen::Matrix2Xd BoxPoints(int n, double lo, double hi, unsigned seed = 1);
+
+// s * points + offset (for scale and translation invariance tests).
+Eigen::Matrix2Xd Transformed(const Eigen::Matrix2Xd& points, double s,
+                             const Eigen::Vector2d& offset = Eigen::Vector2d::Zero());
+// The points in reverse order (drawn the other way round).
+Eigen::Matrix2Xd Reversed(const Eigen::Matrix2Xd& points);
+
+}  // namespace sddt::testing
