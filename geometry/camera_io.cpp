@@ -1,0 +1,542 @@
+// Readers for camera files (scene JSON, ROS camera_info YAML, OpenCV calibration YAML/XML) and for
+// the scene JSON of `sddt project`. YAML and XML go through cv::FileStorage (a ROS file is YAML
+// without OpenCV's "%YAML:1.0" header, which is prepended in memory); JSON through nlohmann-json.
+// Every error names the file and the field (or the line of a syntax error).
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "sddt/camera.hpp"
+#include "sddt/error.hpp"
+#include "sddt/projector.hpp"
+
+namespace sddt {
+namespace {
+
+using nlohmann::json;
+
+constexpr std::uintmax_t kMaxFileBytes = 256u << 20;
+
+std::string ReadWholeFile(const std::string& path) {
+  std::error_code error;
+  if (!std::filesystem::exists(path, error)) throw InputError(path + ": no such file");
+  if (!std::filesystem::is_regular_file(path, error))
+    throw InputError(path + ": not a regular file");
+  const std::uintmax_t size = std::filesystem::file_size(path, error);
+  if (error || size > kMaxFileBytes)
+    throw InputError(path + ": cannot read (too large or unreadable)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open for reading");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": read error");
+  return buffer.str();
+}
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+std::string Extension(const std::string& name) {
+  return Lower(std::filesystem::path(name).extension().string());
+}
+
+// ---------------------------------------------------------------------------------------------
+// JSON helpers. `where` is the field path used in messages ("camera.K").
+
+json ParseJson(const std::string& text, const std::string& name) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    std::string message = e.what();
+    // Drop nlohmann's "[json.exception.parse_error.101] " prefix; keep "parse error at line..".
+    const auto bracket = message.find("] ");
+    if (message.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {
+      message = message.substr(bracket + 2);
+    }
+    throw InputError(name + ": invalid JSON: " + message);
+  }
+}
+
+double Number(const json& j, const std::string& name, const std::string& where) {
+  if (!j.is_number()) throw InputError(name + ": " + where + ": expected a number");
+  const double value = j.get<double>();
+  if (!std::isfinite(value)) throw InputError(name + ": " + where + ": expected a finite number");
+  return value;
+}
+
+int PositiveInteger(const json& j, const std::string& name, const std::string& where) {
+  if (!j.is_number()) throw InputError(name + ": " + where + ": expected a positive integer");
+  const double value = j.get<double>();
+  if (!(value >= 1 && value <= 1e9) || value != std::floor(value)) {
+    throw InputError(name + ": " + where + ": expected a positive integer");
+  }
+  return static_cast<int>(value);
+}
+
+Eigen::MatrixXd NumberMatrix(const json& j, int rows, int cols, const std::string& name,
+                             const std::string& where) {
+  const std::string expected = name + ": " + where + ": expected a " + std::to_string(rows) + "x" +
+                               std::to_string(cols) + " array of numbers";
+  if (!j.is_array() || static_cast<int>(j.size()) != rows) throw InputError(expected);
+  Eigen::MatrixXd m(rows, cols);
+  for (int r = 0; r < rows; ++r) {
+    const json& row = j[r];
+    if (!row.is_array() || static_cast<int>(row.size()) != cols) throw InputError(expected);
+    for (int c = 0; c < cols; ++c) {
+      if (!row[c].is_number()) throw InputError(expected);
+      m(r, c) =
+          Number(row[c], name, where + "[" + std::to_string(r) + "][" + std::to_string(c) + "]");
+    }
+  }
+  return m;
+}
+
+Eigen::VectorXd NumberVector(const json& j, const std::string& name, const std::string& where) {
+  if (!j.is_array()) throw InputError(name + ": " + where + ": expected an array of numbers");
+  Eigen::VectorXd v(static_cast<Eigen::Index>(j.size()));
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    v(static_cast<Eigen::Index>(i)) = Number(j[i], name, where + "[" + std::to_string(i) + "]");
+  }
+  return v;
+}
+
+Eigen::Vector3d Vector3(const json& j, const std::string& name, const std::string& where) {
+  if (!j.is_array() || j.size() != 3) {
+    throw InputError(name + ": " + where + ": expected an array of 3 numbers");
+  }
+  return NumberVector(j, name, where);
+}
+
+// Distortion [k1, k2, p1, p2(, k3, ...)]: 4 or 5 numbers, more only when the extra ones are 0.
+Eigen::Matrix<double, 5, 1> Distortion(const Eigen::VectorXd& d, const std::string& name,
+                                       const std::string& where) {
+  Eigen::Matrix<double, 5, 1> out = Eigen::Matrix<double, 5, 1>::Zero();
+  if (d.size() == 0) return out;  // no distortion
+  if (d.size() < 4) {
+    throw InputError(name + ": " + where +
+                     ": expected [k1, k2, p1, p2, k3] (4 or 5 numbers), got " +
+                     std::to_string(d.size()));
+  }
+  for (Eigen::Index i = 5; i < d.size(); ++i) {
+    if (d(i) != 0) {
+      throw InputError(name + ": " + where + "[" + std::to_string(i) +
+                       "]: only OpenCV's 5-coefficient model [k1, k2, p1, p2, k3] is supported; "
+                       "the higher-order coefficients must be 0");
+    }
+  }
+  out.head(std::min<Eigen::Index>(5, d.size())) = d.head(std::min<Eigen::Index>(5, d.size()));
+  return out;
+}
+
+Eigen::Isometry3d Pose(const Eigen::Matrix4d& T, const std::string& name,
+                       const std::string& where) {
+  const Eigen::RowVector4d last = T.row(3);
+  if ((last - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) {
+    throw InputError(name + ": " + where + ": the last row must be [0, 0, 0, 1]");
+  }
+  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
+  const double orthogonality = (R.transpose() * R - Eigen::Matrix3d::Identity()).norm();
+  if (orthogonality > 1e-6) {
+    std::ostringstream out;
+    out << name << ": " << where
+        << ": the rotation part is not orthonormal (|R^T R - I| = " << orthogonality << ")";
+    throw InputError(out.str());
+  }
+  if (R.determinant() < 0) {
+    throw InputError(name + ": " + where + ": the rotation part is a reflection (det < 0)");
+  }
+  // Snap to the nearest rotation so that rounding in the file does not leak into the maths.
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = svd.matrixU() * svd.matrixV().transpose();
+  X.translation() = T.topRightCorner<3, 1>();
+  return X;
+}
+
+Eigen::Isometry3d PoseFromJson(const json& j, const std::string& name, const std::string& where) {
+  return Pose(NumberMatrix(j, 4, 4, name, where), name, where);
+}
+
+void CheckCamera(const PinholeCamera& camera, const std::string& name, const std::string& prefix) {
+  std::string why;
+  if (!camera.IsValid(&why)) throw InputError(name + ": " + prefix + why);
+}
+
+// A camera object {"width", "height", "K", "dist", "T_world_camera"}; `prefix` is "camera." or "".
+PinholeCamera CameraFromJson(const json& j, const std::string& name, const std::string& prefix,
+                             bool* has_pose) {
+  if (!j.is_object()) {
+    throw InputError(name + ": " +
+                     (prefix.empty() ? "top level" : prefix.substr(0, prefix.size() - 1)) +
+                     ": expected a JSON object");
+  }
+  PinholeCamera camera;
+  for (const char* field : {"width", "height", "K"}) {
+    if (!j.contains(field)) throw InputError(name + ": " + prefix + field + ": missing");
+  }
+  camera.width = PositiveInteger(j["width"], name, prefix + "width");
+  camera.height = PositiveInteger(j["height"], name, prefix + "height");
+  camera.K = NumberMatrix(j["K"], 3, 3, name, prefix + "K");
+  if (j.contains("dist")) {
+    camera.dist = Distortion(NumberVector(j["dist"], name, prefix + "dist"), name, prefix + "dist");
+  }
+  const bool pose = j.contains("T_world_camera");
+  if (pose) camera.X_WC = PoseFromJson(j["T_world_camera"], name, prefix + "T_world_camera");
+  if (has_pose != nullptr) *has_pose = pose;
+  CheckCamera(camera, name, prefix);
+  return camera;
+}
+
+PinholeCamera ReadCameraJson(const std::string& text, const std::string& name, bool* has_pose) {
+  const json j = ParseJson(text, name);
+  if (!j.is_object()) throw InputError(name + ": expected a JSON object at the top level");
+  if (j.contains("camera")) return CameraFromJson(j["camera"], name, "camera.", has_pose);
+  return CameraFromJson(j, name, "", has_pose);
+}
+
+// ---------------------------------------------------------------------------------------------
+// cv::FileStorage (YAML / XML).
+
+// OpenCV 4.6 puts the "(line): message" text of a parse error into cv::Exception::func and the
+// function name into ::err; take whichever holds the line. `line_offset` undoes a prepended header.
+std::string FileStorageMessage(const cv::Exception& e, int line_offset) {
+  static const std::regex kLine(R"(^\s*\((\d+)\):\s*(.*)$)");
+  for (const std::string& text : {e.func, e.err, e.msg}) {
+    std::smatch match;
+    if (std::regex_match(text, match, kLine)) {
+      const int line = std::max(1, std::stoi(match[1].str()) - line_offset);
+      return "line " + std::to_string(line) + ": " + match[2].str();
+    }
+  }
+  return e.err.empty() ? std::string("cannot parse") : e.err;
+}
+
+bool IsNumber(const cv::FileNode& n) { return n.isInt() || n.isReal(); }
+
+double FsNumber(const cv::FileNode& n, const std::string& name, const std::string& where) {
+  if (!IsNumber(n)) throw InputError(name + ": " + where + ": expected a number");
+  const double value = n.real();
+  if (!std::isfinite(value)) throw InputError(name + ": " + where + ": expected a finite number");
+  return value;
+}
+
+int FsPositiveInteger(const cv::FileNode& n, const std::string& name, const std::string& where) {
+  if (n.empty() || n.isNone()) throw InputError(name + ": " + where + ": missing");
+  if (!IsNumber(n)) throw InputError(name + ": " + where + ": expected a positive integer");
+  const double value = n.real();
+  if (!(value >= 1 && value <= 1e9) || value != std::floor(value)) {
+    throw InputError(name + ": " + where + ": expected a positive integer");
+  }
+  return static_cast<int>(value);
+}
+
+// A matrix node: {rows, cols, [dt,] data: [...]} (ROS and OpenCV) or a plain sequence. Returns the
+// numbers in row-major order.
+std::vector<double> FsMatrixData(const cv::FileNode& n, const std::string& name,
+                                 const std::string& where, int* rows, int* cols) {
+  cv::FileNode data = n;
+  *rows = -1;
+  *cols = -1;
+  if (n.isMap()) {
+    const cv::FileNode r = n["rows"], c = n["cols"];
+    if (!r.empty() && !r.isNone()) *rows = FsPositiveInteger(r, name, where + ".rows");
+    if (!c.empty() && !c.isNone()) *cols = FsPositiveInteger(c, name, where + ".cols");
+    data = n["data"];
+    if (data.empty() || data.isNone()) throw InputError(name + ": " + where + ".data: missing");
+  }
+  std::vector<double> values;
+  const std::string data_where = n.isMap() ? where + ".data" : where;
+  if (data.isSeq()) {
+    values.reserve(data.size());
+    int index = 0;
+    for (auto it = data.begin(); it != data.end(); ++it, ++index) {
+      values.push_back(FsNumber(*it, name, data_where + "[" + std::to_string(index) + "]"));
+    }
+  } else if (IsNumber(data)) {
+    values.push_back(FsNumber(data, name, data_where));
+  } else {
+    throw InputError(name + ": " + data_where + ": expected a sequence of numbers");
+  }
+  if (*rows > 0 && *cols > 0 &&
+      static_cast<double>(*rows) * *cols != static_cast<double>(values.size())) {
+    throw InputError(name + ": " + data_where +
+                     ": expected rows x cols = " + std::to_string(*rows) + "x" +
+                     std::to_string(*cols) + " numbers, got " + std::to_string(values.size()));
+  }
+  return values;
+}
+
+cv::FileNode FirstOf(const cv::FileNode& root, std::initializer_list<const char*> keys,
+                     std::string* found) {
+  for (const char* key : keys) {
+    cv::FileNode n = root[key];
+    if (!n.empty() && !n.isNone()) {
+      *found = key;
+      return n;
+    }
+  }
+  *found = *keys.begin();
+  return cv::FileNode();
+}
+
+PinholeCamera ReadCameraFileStorage(const std::string& text, const std::string& name, bool yaml) {
+  std::string contents = text;
+  int line_offset = 0;
+  if (yaml) {
+    // cv::FileStorage insists on OpenCV's header; a ROS camera_info file has none.
+    std::size_t start = contents.find_first_not_of(" \t\r\n");
+    if (start == std::string::npos || contents.compare(start, 5, "%YAML") != 0) {
+      contents = "%YAML:1.0\n" + contents;
+      line_offset = 1;
+    }
+  }
+  PinholeCamera camera;
+  try {
+    const int flags = cv::FileStorage::READ | cv::FileStorage::MEMORY |
+                      (yaml ? cv::FileStorage::FORMAT_YAML : cv::FileStorage::FORMAT_XML);
+    cv::FileStorage fs(contents, flags);
+    if (!fs.isOpened()) throw InputError(name + ": cannot parse as " + (yaml ? "YAML" : "XML"));
+    const cv::FileNode root = fs.root();
+    if (!root.isMap()) throw InputError(name + ": expected a mapping at the top level");
+
+    std::string key;
+    const cv::FileNode width = FirstOf(root, {"image_width", "width"}, &key);
+    if (!width.empty()) {
+      camera.width = FsPositiveInteger(width, name, key);
+      const cv::FileNode height = FirstOf(root, {"image_height", "height"}, &key);
+      camera.height = FsPositiveInteger(height, name, key);
+    } else {
+      const cv::FileNode resolution = FirstOf(root, {"cameraResolution"}, &key);
+      if (resolution.empty()) throw InputError(name + ": image_width: missing");
+      int rows, cols;
+      const std::vector<double> wh = FsMatrixData(resolution, name, key, &rows, &cols);
+      if (wh.size() != 2) throw InputError(name + ": cameraResolution: expected [width, height]");
+      for (int i = 0; i < 2; ++i) {
+        if (!(wh[i] >= 1 && wh[i] <= 1e9) || wh[i] != std::floor(wh[i])) {
+          throw InputError(name + ": cameraResolution: expected two positive integers");
+        }
+      }
+      camera.width = static_cast<int>(wh[0]);
+      camera.height = static_cast<int>(wh[1]);
+    }
+
+    const cv::FileNode k_node = FirstOf(root, {"camera_matrix", "cameraMatrix", "K"}, &key);
+    if (k_node.empty()) throw InputError(name + ": camera_matrix: missing");
+    int rows, cols;
+    const std::vector<double> k = FsMatrixData(k_node, name, key, &rows, &cols);
+    if (k.size() != 9 || (rows > 0 && rows != 3) || (cols > 0 && cols != 3)) {
+      throw InputError(name + ": " + key + ": expected a 3x3 matrix (rows: 3, cols: 3, 9 numbers)");
+    }
+    for (int i = 0; i < 9; ++i) camera.K(i / 3, i % 3) = k[i];
+
+    const cv::FileNode model = root["distortion_model"];
+    if (!model.empty() && !model.isNone()) {
+      if (!model.isString()) throw InputError(name + ": distortion_model: expected a string");
+      const std::string m = model.string();
+      if (m != "plumb_bob" && m != "rational_polynomial") {
+        throw InputError(name + ": distortion_model: '" + m +
+                         "' is not supported (expected plumb_bob: OpenCV's [k1, k2, p1, p2, k3])");
+      }
+    }
+    const cv::FileNode d_node =
+        FirstOf(root, {"distortion_coefficients", "dist_coeffs", "distCoeffs", "D"}, &key);
+    if (!d_node.empty()) {
+      const std::vector<double> d = FsMatrixData(d_node, name, key, &rows, &cols);
+      if (rows > 1 && cols > 1) throw InputError(name + ": " + key + ": expected a vector");
+      camera.dist = Distortion(Eigen::Map<const Eigen::VectorXd>(d.data(), d.size()), name, key);
+    }
+  } catch (const cv::Exception& e) {
+    throw InputError(name + ": " + FileStorageMessage(e, line_offset));
+  }
+  CheckCamera(camera, name, "");
+  return camera;
+}
+
+CameraFileFormat DetectFormat(const std::string& text, const std::string& name) {
+  const std::string ext = Extension(name);
+  if (ext == ".json") return CameraFileFormat::kSceneJson;
+  if (ext == ".xml") return CameraFileFormat::kOpenCvXml;
+  const std::size_t start = text.find_first_not_of(" \t\r\n");
+  const bool has_header = start != std::string::npos && text.compare(start, 5, "%YAML") == 0;
+  if (ext == ".yaml" || ext == ".yml") {
+    return has_header ? CameraFileFormat::kOpenCvYaml : CameraFileFormat::kRosYaml;
+  }
+  if (start == std::string::npos) return CameraFileFormat::kRosYaml;  // empty: YAML reports it
+  if (text[start] == '{') return CameraFileFormat::kSceneJson;
+  if (text[start] == '<') return CameraFileFormat::kOpenCvXml;
+  return has_header ? CameraFileFormat::kOpenCvYaml : CameraFileFormat::kRosYaml;
+}
+
+}  // namespace
+
+PinholeCamera ReadCameraText(const std::string& text, const std::string& name,
+                             CameraFileFormat format, bool* has_pose) {
+  if (has_pose != nullptr) *has_pose = false;
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+    throw InputError(name + ": empty file");
+  if (format == CameraFileFormat::kAuto) format = DetectFormat(text, name);
+  switch (format) {
+    case CameraFileFormat::kSceneJson:
+      return ReadCameraJson(text, name, has_pose);
+    case CameraFileFormat::kRosYaml:
+    case CameraFileFormat::kOpenCvYaml:
+      return ReadCameraFileStorage(text, name, /*yaml=*/true);
+    case CameraFileFormat::kOpenCvXml:
+      return ReadCameraFileStorage(text, name, /*yaml=*/false);
+    case CameraFileFormat::kAuto:
+      break;
+  }
+  throw InputError(name + ": unknown camera file format");
+}
+
+PinholeCamera ReadCameraFile(const std::string& path, bool* has_pose, CameraFileFormat format) {
+  return ReadCameraText(ReadWholeFile(path), path, format, has_pose);
+}
+
+std::string CameraToJson(const PinholeCamera& camera) {
+  json j;
+  j["width"] = camera.width;
+  j["height"] = camera.height;
+  json K = json::array();
+  for (int r = 0; r < 3; ++r) K.push_back({camera.K(r, 0), camera.K(r, 1), camera.K(r, 2)});
+  j["K"] = K;
+  j["dist"] = json::array();
+  for (int i = 0; i < 5; ++i) j["dist"].push_back(camera.dist(i));
+  json T = json::array();
+  const Eigen::Matrix4d M = camera.X_WC.matrix();
+  for (int r = 0; r < 4; ++r) T.push_back({M(r, 0), M(r, 1), M(r, 2), M(r, 3)});
+  j["T_world_camera"] = T;
+  return j.dump(2);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scene JSON.
+
+Scene ReadSceneText(const std::string& text, const std::string& name,
+                    const std::optional<std::string>& base_dir,
+                    const std::optional<PinholeCamera>& camera_intrinsics) {
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+    throw InputError(name + ": empty file");
+  const json j = ParseJson(text, name);
+  if (!j.is_object()) throw InputError(name + ": expected a JSON object at the top level");
+  Scene scene;
+
+  // Camera: intrinsics from the override, the inline "camera" or "camera_file"; pose from
+  // "camera.T_world_camera", the top-level "T_world_camera" or a JSON camera file.
+  std::optional<Eigen::Isometry3d> X_WC;
+  std::string pose_field;
+  bool have_intrinsics = false;
+  if (j.contains("camera") && j.contains("camera_file") && !camera_intrinsics) {
+    throw InputError(name + ": give either \"camera\" or \"camera_file\", not both");
+  }
+  if (camera_intrinsics) {
+    scene.camera = *camera_intrinsics;
+    have_intrinsics = true;
+  }
+  if (j.contains("camera")) {
+    const json& c = j["camera"];
+    if (!c.is_object()) throw InputError(name + ": camera: expected a JSON object");
+    if (!have_intrinsics) {
+      bool has_pose = false;
+      scene.camera = CameraFromJson(c, name, "camera.", &has_pose);
+      have_intrinsics = true;
+      if (has_pose) X_WC = scene.camera.X_WC;
+    } else if (c.contains("T_world_camera")) {
+      X_WC = PoseFromJson(c["T_world_camera"], name, "camera.T_world_camera");
+    }
+    if (X_WC) pose_field = "camera.T_world_camera";
+  }
+  if (j.contains("camera_file") && !have_intrinsics) {
+    if (!j["camera_file"].is_string()) throw InputError(name + ": camera_file: expected a string");
+    if (!base_dir) {
+      throw InputError(name + ": camera_file: not allowed here (no directory to resolve it in)");
+    }
+    std::filesystem::path file = j["camera_file"].get<std::string>();
+    if (file.is_relative()) file = std::filesystem::path(*base_dir) / file;
+    bool has_pose = false;
+    scene.camera = ReadCameraFile(file.string(), &has_pose);
+    have_intrinsics = true;
+    if (has_pose) {
+      X_WC = scene.camera.X_WC;
+      pose_field = file.string() + ": T_world_camera";
+    }
+  }
+  if (!have_intrinsics) {
+    throw InputError(name + ": camera: missing (give \"camera\": {...} or \"camera_file\": PATH)");
+  }
+  if (j.contains("T_world_camera")) {
+    if (!pose_field.empty() && pose_field == "camera.T_world_camera") {
+      throw InputError(name +
+                       ": T_world_camera: given twice (top level and camera.T_world_camera)");
+    }
+    X_WC = PoseFromJson(j["T_world_camera"], name, "T_world_camera");
+  }
+  if (!X_WC) {
+    throw InputError(name + ": " +
+                     (j.contains("camera") ? "camera.T_world_camera" : "T_world_camera") +
+                     ": missing (the camera's pose, a 4x4 matrix)");
+  }
+  scene.camera.X_WC = *X_WC;
+  CheckCamera(scene.camera, name, "camera: ");
+
+  if (j.contains("plane") && !j["plane"].is_null()) {
+    const json& p = j["plane"];
+    if (!p.is_object())
+      throw InputError(name + ": plane: expected {\"point\": [x, y, z], \"normal\": [x, y, z]}");
+    for (const char* field : {"point", "normal"}) {
+      if (!p.contains(field)) throw InputError(name + ": plane." + field + ": missing");
+    }
+    Plane plane;
+    plane.point = Vector3(p["point"], name, "plane.point");
+    plane.normal = Vector3(p["normal"], name, "plane.normal");
+    if (!(plane.normal.norm() > 0) || !std::isfinite(plane.normal.norm())) {
+      throw InputError(name + ": plane.normal: must be a non-zero finite vector");
+    }
+    scene.plane = plane;
+  }
+
+  if (!j.contains("pixels")) throw InputError(name + ": pixels: missing");
+  const json& pixels = j["pixels"];
+  if (!pixels.is_array()) throw InputError(name + ": pixels: expected an array of [u, v]");
+  if (pixels.empty()) throw InputError(name + ": pixels: empty");
+  scene.pixels.resize(2, static_cast<Eigen::Index>(pixels.size()));
+  for (std::size_t i = 0; i < pixels.size(); ++i) {
+    const std::string where = "pixels[" + std::to_string(i) + "]";
+    const json& p = pixels[i];
+    if (!p.is_array() || p.size() != 2) throw InputError(name + ": " + where + ": expected [u, v]");
+    scene.pixels(0, static_cast<Eigen::Index>(i)) = Number(p[0], name, where + "[0]");
+    scene.pixels(1, static_cast<Eigen::Index>(i)) = Number(p[1], name, where + "[1]");
+  }
+  for (const char* field : {"depth_z", "range"}) {
+    if (!j.contains(field) || j[field].is_null()) continue;
+    Eigen::VectorXd values = NumberVector(j[field], name, field);
+    if (values.size() != scene.pixels.cols()) {
+      throw InputError(name + ": " + field + ": expected one value per pixel (" +
+                       std::to_string(scene.pixels.cols()) + "), got " +
+                       std::to_string(values.size()));
+    }
+    (std::string(field) == "depth_z" ? scene.depth_z : scene.range) = std::move(values);
+  }
+  return scene;
+}
+
+Scene ReadScene(const std::string& path, const std::optional<std::string>& camera_override) {
+  std::optional<PinholeCamera> intrinsics;
+  if (camera_override) intrinsics = ReadCameraFile(*camera_override);
+  const std::string base = std::filesystem::path(path).parent_path().string();
+  return ReadSceneText(ReadWholeFile(path), path, base.empty() ? std::string(".") : base,
+                       intrinsics);
+}
+
+}  // namespace sddt
