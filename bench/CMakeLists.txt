@@ -1,0 +1,15 @@
+find_package(benchmark QUIET)
+if(NOT benchmark_FOUND)
+  message(WARNING "sddt: Google Benchmark not found (Debian package 'libbenchmark-dev'); "
+                  "benchmarks are not built.")
+  return()
+endif()
+file(GLOB SDDT_BENCH_SOURCES CONFIGURE_DEPENDS *_bench.cpp)
+foreach(src ${SDDT_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${SDDT_WARNINGS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/geometry
+                             ${PROJECT_SOURCE_DIR}/solvers)
+  target_link_libraries(${name} PRIVATE sddt benchmark::benchmark)
+endforeach()

@@ -1,0 +1,33 @@
+# Finds every dependency with CMake's own find_package / pkg-config and, when one is missing,
+# names the Debian package that provides it (scripts/install-deps.sh installs them all).
+include_guard(GLOBAL)
+find_package(PkgConfig QUIET)
+
+function(sddt_missing what debian_package)
+  message(FATAL_ERROR
+    "sddt: ${what} was not found. Install the Debian package '${debian_package}' "
+    "(or run scripts/install-deps.sh, which installs every dependency).")
+endfunction()
+
+macro(sddt_find_config name debian_package)
+  find_package(${name} ${ARGN} QUIET)
+  if(NOT ${name}_FOUND)
+    sddt_missing("${name}" "${debian_package}")
+  endif()
+endmacro()
+
+sddt_find_config(Eigen3 libeigen3-dev 3.3 NO_MODULE)
+sddt_find_config(Boost libboost-dev 1.70)
+set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
+sddt_find_config(CGAL libcgal-dev)
+sddt_find_config(NLopt libnlopt-dev)
+sddt_find_config(nlohmann_json nlohmann-json3-dev 3.2)
+sddt_find_config(CLI11 libcli11-dev)
+sddt_find_config(OpenCV libopencv-dev COMPONENTS core imgproc imgcodecs calib3d highgui)
+if(NOT PkgConfig_FOUND)
+  sddt_missing("pkg-config" "pkg-config")
+endif()
+pkg_check_modules(IPOPT QUIET IMPORTED_TARGET ipopt)
+if(NOT IPOPT_FOUND)
+  sddt_missing("Ipopt (pkg-config module 'ipopt')" "coinor-libipopt-dev")
+endif()

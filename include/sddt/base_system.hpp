@@ -1,0 +1,52 @@
+#pragma once
+// The paper's base O.A.S. system in the surface frame's normalised coordinates (x, y, z), with
+// the surface the x,z-plane at y = 0. In polar coordinates (r, w) about `centre` in the x,z-plane:
+//   r' = mu (1 - r^2 / R^2) r,   w' = direction * angular_speed,   y' = -alpha y.
+// Its limit cycle is the circle r = R, y = 0, traced with period 2 pi / angular_speed.
+#include <string>
+
+#include <Eigen/Core>
+
+namespace sddt {
+
+struct BaseSystemParams {
+  double mu = 1.0;             // radial convergence rate (> 0)
+  double alpha = 1.0;          // convergence rate towards the surface (> 0)
+  double radius = 1.0;         // R (> 0)
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // (x, z)
+  double angular_speed = 1.0;  // rad per unit time (> 0)
+  int direction = +1;          // +1 counter-clockwise in (x, z), -1 clockwise
+
+  bool IsValid(std::string* why) const;
+  double Period() const;
+};
+
+// Analytic Floquet multipliers of the limit cycle: 1 (along the flow), exp(-2 mu T) (radial),
+// exp(-alpha T) (towards the surface).
+struct FloquetMultipliers {
+  double tangential = 1.0, radial = 0.0, normal = 0.0;
+};
+
+class BaseSystem {
+ public:
+  explicit BaseSystem(const BaseSystemParams& params = BaseSystemParams());
+  const BaseSystemParams& params() const { return params_; }
+
+  // Planar part g(y) at a point (x, z) of the plane.
+  Eigen::Vector2d PlanarVelocity(const Eigen::Vector2d& p) const noexcept;
+  // Full 3D g(y), y = (x, y, z).
+  Eigen::Vector3d Velocity(const Eigen::Vector3d& y) const noexcept;
+  // Jacobian of the planar part.
+  Eigen::Matrix2d PlanarJacobian(const Eigen::Vector2d& p) const noexcept;
+
+  // A point on the limit cycle at phase phi (radians from the +x axis about the centre).
+  Eigen::Vector2d CyclePoint(double phi) const noexcept;
+  // n points equally spaced in phase, starting at phi = 0, in the direction of travel.
+  Eigen::Matrix2Xd SampleCycle(int n) const;
+  FloquetMultipliers AnalyticMultipliers() const;
+
+ private:
+  BaseSystemParams params_;
+};
+
+}  // namespace sddt

@@ -1,0 +1,131 @@
+#pragma once
+// Coupling-based invertible network on R^2 (RealNVP affine couplings), with its exact inverse,
+// its input Jacobian and log-determinant, and batched reverse-mode derivatives with respect to
+// its parameters. Points are the columns of a Matrix2Xd; the INN acts on the sketch's
+// normalised coordinates (see sddt/model.hpp).
+//
+// One block = two affine couplings and a fixed rotation:
+//   v0 <- v0 * exp(s_a(v1)) + t_a(v1)          (coupling a: update v0 given v1)
+//   v1 <- v1 * exp(s_b(v0)) + t_b(v0)          (coupling b: update v1 given the new v0)
+//   v  <- R_k v
+// and its exact inverse, in reverse order: v <- R_k^T v, v1 <- (v1 - t_b(v0)) * exp(-s_b(v0)),
+// v0 <- (v0 - t_a(v1)) * exp(-s_a(v1)). (The paper prints exp(+p) in the inverse: a sign typo.)
+// The log-scale is soft-clamped, s = c * tanh(raw / c), so |s| < c and exp(s) never overflows.
+// The rotations R_0..R_{K-2} turn by the golden angle; R_{K-1} undoes their product, so a
+// network whose subnets output zero is exactly the identity.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace sddt {
+
+enum class Activation { kTanh, kSilu };
+const char* ToString(Activation activation);
+// Throws sddt::InputError for an unknown name ("tanh", "silu").
+Activation ActivationFromString(const std::string& name);
+
+struct InnArchitecture {
+  int blocks = 8;  // coupling blocks, each updating both coordinates
+  int width = 32;  // hidden units per subnet layer
+  int depth = 2;   // hidden layers per subnet (>= 1)
+  // k_max: subnet inputs (w, sin k pi w, cos k pi w), k = 1..k_max, where w = 3 tanh(u / 3) ~ u
+  // near the sketch saturates far away, so F tends to an affine map there (see inn.cpp).
+  int fourier_frequencies = 0;
+  double clamp = 2.0;  // soft clamp of the log-scale
+  Activation activation = Activation::kTanh;
+
+  bool IsValid(std::string* why) const;
+  int NumFeatures() const { return 1 + 2 * fourier_frequencies; }
+  int NumSubnetParameters() const;
+  int NumParameters() const { return 2 * blocks * NumSubnetParameters(); }
+  // e.g. "8 blocks x 2 couplings, subnets 17-32-32-2 tanh, clamp 2, 12345 parameters"
+  std::string Describe() const;
+};
+
+// Per-point 2x2 Jacobians, column k = [J(0,0), J(1,0), J(0,1), J(1,1)] (column-major) of point k.
+using Jacobians2 = Eigen::Matrix<double, 4, Eigen::Dynamic>;
+
+// Intermediates of one batched forward pass, kept for a reverse pass at the same points.
+struct InnTape {
+  struct Coupling {
+    Eigen::RowVectorXd updated_in;           // the updated coordinate before the coupling
+    Eigen::RowVectorXd s, exp_s;             // clamped log-scale and its exponential
+    Eigen::MatrixXd features;                // subnet inputs (NumFeatures x M)
+    Eigen::MatrixXd features_du;             // d features / d u
+    std::vector<Eigen::MatrixXd> pre, post;  // per hidden layer: pre-activation, activation
+  };
+  std::vector<Coupling> couplings;  // 2 * blocks, in forward order
+  int num_points = 0;
+};
+
+// Preallocated scratch for the allocation-free single-point path (one per thread).
+struct InnWorkspace {
+  std::vector<Eigen::VectorXd> layer_values, layer_tangents;
+  Eigen::VectorXd features, features_du;
+};
+
+class CouplingInn {
+ public:
+  // The identity map: hidden layers get a seeded Xavier draw, output layers are zero.
+  explicit CouplingInn(const InnArchitecture& architecture = InnArchitecture(),
+                       std::uint64_t seed = 0);
+
+  const InnArchitecture& architecture() const { return architecture_; }
+  int num_parameters() const { return static_cast<int>(parameters_.size()); }
+  const Eigen::VectorXd& parameters() const { return parameters_; }
+  // Throws sddt::InputError when the size differs from num_parameters().
+  void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& parameters);
+  // Re-draws every weight from the seed: hidden layers Xavier-normal, output layers normal with
+  // standard deviation output_scale (0 gives the identity map). Deterministic for a seed.
+  void Initialize(std::uint64_t seed, double output_scale = 0.0);
+
+  // x = F(y) for every column. Optionally the per-point Jacobian dx/dy and log|det dx/dy|, and
+  // the tape for a later Backward() at the same points.
+  Eigen::Matrix2Xd Forward(const Eigen::Ref<const Eigen::Matrix2Xd>& y, Jacobians2* J_x_y = nullptr,
+                           Eigen::VectorXd* log_det = nullptr, InnTape* tape = nullptr) const;
+  // y = F^-1(x) for every column, optionally with the Jacobian dx/dy of F at y.
+  Eigen::Matrix2Xd Inverse(const Eigen::Ref<const Eigen::Matrix2Xd>& x,
+                           Jacobians2* J_x_y_at_y = nullptr) const;
+
+  // Reverse pass with cotangents g (2 x M) on the outputs of the taped forward pass. Each output
+  // is optional:
+  //   grad_theta (P):     sum_k g_k^T dx_k/dtheta
+  //   grad_y (2 x M):     g_k^T dx_k/dy_k
+  //   per_point (M x P):  row k = g_k^T dx_k/dtheta (dense constraint-Jacobian rows)
+  void Backward(const InnTape& tape, const Eigen::Ref<const Eigen::Matrix2Xd>& g,
+                Eigen::VectorXd* grad_theta, Eigen::Matrix2Xd* grad_y = nullptr,
+                Eigen::MatrixXd* per_point = nullptr) const;
+  // Full per-point parameter Jacobian: rows 2k and 2k+1 of J (2M x P) are dx_k/dtheta.
+  void ParameterJacobian(const Eigen::Ref<const Eigen::Matrix2Xd>& y, Eigen::MatrixXd* J) const;
+
+  // Single point, allocation-free once the workspace is made: y = F^-1(x) and the Jacobian of F
+  // at y. noexcept: non-finite input gives non-finite output, never an exception.
+  InnWorkspace MakeWorkspace() const;
+  void InverseWithJacobian(const Eigen::Vector2d& x, Eigen::Vector2d* y, Eigen::Matrix2d* J_x_y,
+                           InnWorkspace& ws) const noexcept;
+  Eigen::Vector2d ForwardPoint(const Eigen::Vector2d& y, Eigen::Matrix2d* J_x_y,
+                               InnWorkspace& ws) const noexcept;
+
+ private:
+  struct Layer {
+    int rows, cols, weight_offset, bias_offset;
+  };
+  void BuildLayout();
+  // Subnet q on the conditioning values u: fills rec (features, layers, s, exp_s), the shift t and,
+  // when want_du, the derivatives of s and t with respect to u.
+  void EvaluateSubnet(int q, const Eigen::Ref<const Eigen::RowVectorXd>& u, bool want_du,
+                      InnTape::Coupling* rec, Eigen::RowVectorXd* t, Eigen::RowVectorXd* ds_du,
+                      Eigen::RowVectorXd* dt_du) const;
+  // The same for one value, allocation-free.
+  void SubnetPoint(int q, double u, InnWorkspace& ws, double* s, double* exp_s, double* t,
+                   double* ds_du, double* dt_du) const noexcept;
+
+  InnArchitecture architecture_;
+  Eigen::VectorXd parameters_;
+  std::vector<Layer> layers_;               // depth + 1 layers of one subnet (offsets within it)
+  std::vector<Eigen::Matrix2d> rotations_;  // one per block
+};
+
+}  // namespace sddt

@@ -1,0 +1,51 @@
+#pragma once
+// The learned policy f(x) = J_F(F^-1(x)) g(F^-1(x)) in the surface frame, in the sketch's units,
+// and in world coordinates through the surface frame's pose. F acts on (x, z); y is the identity.
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sddt/base_system.hpp"
+#include "sddt/inn.hpp"
+#include "sddt/model.hpp"
+
+namespace sddt {
+
+// Scratch for one control thread; make it once with Policy::MakeWorkspace().
+struct PolicyWorkspace {
+  InnWorkspace inn;
+};
+
+class Policy {
+ public:
+  explicit Policy(const Model& model);  // throws sddt::InputError for an invalid model
+
+  const Model& model() const { return model_; }
+  const CouplingInn& inn() const { return inn_; }
+  const BaseSystem& base() const { return base_; }
+  PolicyWorkspace MakeWorkspace() const;
+
+  // Velocity at a point of the surface frame (sketch units). Allocates nothing, throws nothing.
+  Eigen::Vector3d Velocity(const Eigen::Vector3d& p_S, PolicyWorkspace& ws) const noexcept;
+  // Velocity in world coordinates at a world point.
+  Eigen::Vector3d VelocityWorld(const Eigen::Vector3d& p_W, PolicyWorkspace& ws) const noexcept;
+  // Batched velocities in the surface frame (points as columns).
+  Eigen::Matrix3Xd Velocity(const Eigen::Ref<const Eigen::Matrix3Xd>& p_S) const;
+
+  // Same dynamics in the INN's normalised coordinates (u_x, u_y, u_z).
+  Eigen::Vector3d NormalisedVelocity(const Eigen::Vector3d& u, PolicyWorkspace& ws) const noexcept;
+
+  // The learned limit cycle F(C) sampled at n equal phases of the base cycle, in sketch units.
+  Eigen::Matrix2Xd LimitCycle(int n) const;
+  double Period() const { return base_.params().Period(); }
+
+  Eigen::Vector3d SurfaceToNormalised(const Eigen::Vector3d& p_S) const noexcept;
+  Eigen::Vector3d NormalisedToSurface(const Eigen::Vector3d& u) const noexcept;
+
+ private:
+  Model model_;
+  CouplingInn inn_;
+  BaseSystem base_;
+};
+
+}  // namespace sddt

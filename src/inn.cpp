@@ -1,0 +1,556 @@
+// Coupling INN: forward, exact inverse, input Jacobians and batched reverse-mode derivatives.
+// Every batched kernel works on rows of 2 x M (or F x M, W x M) blocks so that a batch costs
+// matrix products; the single-point path reuses a preallocated workspace and allocates nothing.
+#include "sddt/inn.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "sddt/error.hpp"
+
+namespace sddt {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// Golden angle: successive blocks condition on directions that never repeat.
+constexpr double kGoldenAngle = 2.39996322972865332;
+
+// Portable, seeded standard normal draws (std::normal_distribution differs between libraries).
+class NormalDraws {
+ public:
+  explicit NormalDraws(std::uint64_t seed) : state_(seed ^ 0x9E3779B97F4A7C15ULL) {}
+  double Next() {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
+    const double u1 = Uniform(), u2 = Uniform();
+    const double r = std::sqrt(-2.0 * std::log(u1));
+    spare_ = r * std::sin(2.0 * kPi * u2);
+    has_spare_ = true;
+    return r * std::cos(2.0 * kPi * u2);
+  }
+
+ private:
+  // splitmix64, mapped to (0, 1].
+  double Uniform() {
+    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    z ^= z >> 31;
+    return (static_cast<double>(z >> 11) + 1.0) * (1.0 / 9007199254740992.0);
+  }
+  std::uint64_t state_;
+  double spare_ = 0.0;
+  bool has_spare_ = false;
+};
+
+// Activation and its derivative, elementwise on arrays. `pre` is the pre-activation.
+template <typename In, typename Out>
+void Activate(Activation activation, const In& pre, Out& post) {
+  if (activation == Activation::kTanh) {
+    post = pre.tanh();
+  } else {
+    post = pre / (1.0 + (-pre).exp());
+  }
+}
+
+template <typename In, typename Post>
+auto ActivationDerivative(Activation activation, const In& pre, const Post& post) {
+  using Array = typename In::PlainObject;
+  Array d;
+  if (activation == Activation::kTanh) {
+    d = 1.0 - post.square();
+  } else {
+    const Array sig = 1.0 / (1.0 + (-pre).exp());
+    d = sig * (1.0 + pre * (1.0 - sig));
+  }
+  return d;
+}
+
+inline double ActivateScalar(Activation activation, double z, double* derivative) {
+  if (activation == Activation::kTanh) {
+    const double a = std::tanh(z);
+    *derivative = 1.0 - a * a;
+    return a;
+  }
+  const double sig = 1.0 / (1.0 + std::exp(-z));
+  *derivative = sig * (1.0 + z * (1.0 - sig));
+  return z * sig;
+}
+
+// Subnets see w = L tanh(u / L) rather than u: nearly the same near the sketch (|u| <~ 1.5) but
+// saturating far away, so that every coupling tends to a fixed affine map and F stays well
+// conditioned far outside the region it was fitted on, instead of oscillating or growing there.
+constexpr double kInputSaturation = 3.0;
+
+// Subnet inputs of a batch: rows (w, sin(pi w), cos(pi w), ..., sin(K pi w), cos(K pi w)) and their
+// derivatives with respect to u. Higher harmonics come from the angle-addition recurrence.
+void Features(const Eigen::Ref<const Eigen::RowVectorXd>& u, int frequencies, Eigen::MatrixXd* f,
+              Eigen::MatrixXd* f_du) {
+  const Eigen::Index m = u.size();
+  f->resize(1 + 2 * frequencies, m);
+  f_du->resize(1 + 2 * frequencies, m);
+  const Eigen::ArrayXXd th = (u.array() / kInputSaturation).tanh();
+  const Eigen::ArrayXXd w = kInputSaturation * th, dw_du = 1.0 - th.square();
+  f->row(0) = w.matrix();
+  f_du->row(0) = dw_du.matrix();
+  if (frequencies == 0) return;
+  const Eigen::ArrayXXd s1 = (kPi * w).sin(), c1 = (kPi * w).cos();
+  Eigen::ArrayXXd sk = s1, ck = c1;
+  for (int k = 1; k <= frequencies; ++k) {
+    f->row(2 * k - 1) = sk.matrix();
+    f->row(2 * k) = ck.matrix();
+    f_du->row(2 * k - 1) = ((k * kPi) * ck * dw_du).matrix();
+    f_du->row(2 * k) = ((-k * kPi) * sk * dw_du).matrix();
+    const Eigen::ArrayXXd next_s = sk * c1 + ck * s1;
+    ck = ck * c1 - sk * s1;
+    sk = next_s;
+  }
+}
+
+inline void FeaturesPoint(double u, int frequencies, Eigen::VectorXd& f, Eigen::VectorXd& f_du) {
+  const double th = std::tanh(u / kInputSaturation);
+  const double w = kInputSaturation * th, dw_du = 1.0 - th * th;
+  f[0] = w;
+  f_du[0] = dw_du;
+  if (frequencies == 0) return;
+  const double s1 = std::sin(kPi * w), c1 = std::cos(kPi * w);
+  double sk = s1, ck = c1;
+  for (int k = 1; k <= frequencies; ++k) {
+    f[2 * k - 1] = sk;
+    f[2 * k] = ck;
+    f_du[2 * k - 1] = k * kPi * ck * dw_du;
+    f_du[2 * k] = -k * kPi * sk * dw_du;
+    const double next_s = sk * c1 + ck * s1;
+    ck = ck * c1 - sk * s1;
+    sk = next_s;
+  }
+}
+
+Eigen::Matrix2d Rotation(double angle) {
+  Eigen::Matrix2d r;
+  r << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+  return r;
+}
+
+}  // namespace
+
+const char* ToString(Activation activation) {
+  return activation == Activation::kTanh ? "tanh" : "silu";
+}
+
+Activation ActivationFromString(const std::string& name) {
+  if (name == "tanh") return Activation::kTanh;
+  if (name == "silu") return Activation::kSilu;
+  throw InputError("unknown activation '" + name + "': expected 'tanh' or 'silu'");
+}
+
+bool InnArchitecture::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& message) {
+    if (why) *why = message;
+    return false;
+  };
+  if (blocks < 1 || blocks > 256) return fail("blocks must be in [1, 256]");
+  if (width < 1 || width > 4096) return fail("width must be in [1, 4096]");
+  if (depth < 1 || depth > 16) return fail("depth must be in [1, 16]");
+  if (fourier_frequencies < 0 || fourier_frequencies > 64)
+    return fail("fourier_frequencies must be in [0, 64]");
+  if (!(clamp > 0.0) || !std::isfinite(clamp) || clamp > 20.0)
+    return fail("clamp must be a finite number in (0, 20]");
+  return true;
+}
+
+int InnArchitecture::NumSubnetParameters() const {
+  int count = NumFeatures() * width + width;       // first hidden layer
+  count += (depth - 1) * (width * width + width);  // further hidden layers
+  count += 2 * width + 2;                          // output: raw log-scale and shift
+  return count;
+}
+
+std::string InnArchitecture::Describe() const {
+  std::ostringstream out;
+  out << blocks << " blocks x 2 couplings, subnets " << NumFeatures();
+  for (int l = 0; l < depth; ++l) out << "-" << width;
+  out << "-2 " << ToString(activation) << ", clamp " << clamp;
+  if (fourier_frequencies > 0) out << ", Fourier k<=" << fourier_frequencies;
+  out << ", " << NumParameters() << " parameters";
+  return out.str();
+}
+
+CouplingInn::CouplingInn(const InnArchitecture& architecture, std::uint64_t seed)
+    : architecture_(architecture) {
+  std::string why;
+  if (!architecture_.IsValid(&why)) throw InputError("invalid INN architecture: " + why);
+  BuildLayout();
+  Initialize(seed, 0.0);
+}
+
+void CouplingInn::BuildLayout() {
+  const InnArchitecture& a = architecture_;
+  layers_.clear();
+  int offset = 0;
+  for (int l = 0; l <= a.depth; ++l) {
+    Layer layer;
+    layer.rows = l == a.depth ? 2 : a.width;
+    layer.cols = l == 0 ? a.NumFeatures() : a.width;
+    layer.weight_offset = offset;
+    offset += layer.rows * layer.cols;
+    layer.bias_offset = offset;
+    offset += layer.rows;
+    layers_.push_back(layer);
+  }
+  rotations_.assign(a.blocks, Rotation(kGoldenAngle));
+  rotations_.back() = Rotation(-kGoldenAngle * (a.blocks - 1));
+  parameters_ = Eigen::VectorXd::Zero(a.NumParameters());
+}
+
+void CouplingInn::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& parameters) {
+  if (parameters.size() != parameters_.size()) {
+    throw InputError("INN parameters: expected " + std::to_string(parameters_.size()) +
+                     " values for " + architecture_.Describe() + ", got " +
+                     std::to_string(parameters.size()));
+  }
+  parameters_ = parameters;
+}
+
+void CouplingInn::Initialize(std::uint64_t seed, double output_scale) {
+  NormalDraws draws(seed);
+  const int per_subnet = architecture_.NumSubnetParameters();
+  for (int q = 0; q < 2 * architecture_.blocks; ++q) {
+    double* base = parameters_.data() + static_cast<std::ptrdiff_t>(q) * per_subnet;
+    for (std::size_t l = 0; l < layers_.size(); ++l) {
+      const Layer& layer = layers_[l];
+      const bool output = l + 1 == layers_.size();
+      const double sd = output ? output_scale : std::sqrt(2.0 / (layer.rows + layer.cols));
+      for (int i = 0; i < layer.rows * layer.cols; ++i)
+        base[layer.weight_offset + i] = sd * draws.Next();
+      for (int i = 0; i < layer.rows; ++i) {
+        base[layer.bias_offset + i] = output ? output_scale * draws.Next() : 0.1 * draws.Next();
+      }
+    }
+  }
+}
+
+namespace {
+
+using ConstMatrixMap = Eigen::Map<const Eigen::MatrixXd>;
+using ConstVectorMap = Eigen::Map<const Eigen::VectorXd>;
+
+}  // namespace
+
+void CouplingInn::EvaluateSubnet(int q, const Eigen::Ref<const Eigen::RowVectorXd>& u, bool want_du,
+                                 InnTape::Coupling* rec, Eigen::RowVectorXd* t,
+                                 Eigen::RowVectorXd* ds_du, Eigen::RowVectorXd* dt_du) const {
+  const InnArchitecture& a = architecture_;
+  const double* base =
+      parameters_.data() + static_cast<std::ptrdiff_t>(q) * a.NumSubnetParameters();
+  Features(u, a.fourier_frequencies, &rec->features, &rec->features_du);
+  rec->pre.resize(a.depth);
+  rec->post.resize(a.depth);
+  const Eigen::MatrixXd* input = &rec->features;
+  Eigen::MatrixXd tangent, next_tangent;
+  if (want_du) tangent = rec->features_du;
+  for (int l = 0; l < a.depth; ++l) {
+    const Layer& layer = layers_[l];
+    ConstMatrixMap W(base + layer.weight_offset, layer.rows, layer.cols);
+    ConstVectorMap bias(base + layer.bias_offset, layer.rows);
+    rec->pre[l].noalias() = W * *input;
+    rec->pre[l].colwise() += bias;
+    Activate(a.activation, rec->pre[l].array(), rec->post[l]);
+    if (want_du) {
+      next_tangent.noalias() = W * tangent;
+      tangent = (ActivationDerivative(a.activation, rec->pre[l].array(), rec->post[l].array()) *
+                 next_tangent.array())
+                    .matrix();
+    }
+    input = &rec->post[l];
+  }
+  const Layer& out_layer = layers_[a.depth];
+  ConstMatrixMap W_out(base + out_layer.weight_offset, 2, out_layer.cols);
+  ConstVectorMap b_out(base + out_layer.bias_offset, 2);
+  Eigen::Matrix2Xd out = W_out * *input;
+  out.colwise() += b_out;
+  rec->s = a.clamp * (out.row(0).array() / a.clamp).tanh();
+  rec->exp_s = rec->s.array().exp();
+  *t = out.row(1);
+  if (want_du) {
+    const Eigen::Matrix2Xd d_out = W_out * tangent;
+    *ds_du = ((1.0 - (rec->s.array() / a.clamp).square()) * d_out.row(0).array()).matrix();
+    *dt_du = d_out.row(1);
+  }
+}
+
+namespace {
+
+void SetIdentity(Jacobians2* J, Eigen::Index m) {
+  J->resize(4, m);
+  J->row(0).setOnes();
+  J->row(1).setZero();
+  J->row(2).setZero();
+  J->row(3).setOnes();
+}
+
+}  // namespace
+
+Eigen::Matrix2Xd CouplingInn::Forward(const Eigen::Ref<const Eigen::Matrix2Xd>& y,
+                                      Jacobians2* J_x_y, Eigen::VectorXd* log_det,
+                                      InnTape* tape) const {
+  const InnArchitecture& a = architecture_;
+  const Eigen::Index m = y.cols();
+  Eigen::Matrix2Xd v = y;
+  if (J_x_y) SetIdentity(J_x_y, m);
+  if (log_det) log_det->setZero(m);
+  if (tape) {
+    tape->couplings.resize(2 * a.blocks);
+    tape->num_points = static_cast<int>(m);
+  }
+  InnTape::Coupling scratch;
+  Eigen::RowVectorXd t, ds_du, dt_du;
+  for (int b = 0; b < a.blocks; ++b) {
+    for (int c = 0; c < 2; ++c) {
+      const int q = 2 * b + c;
+      const int i = c, j = 1 - c;  // update v_i conditioned on v_j
+      InnTape::Coupling& rec = tape ? tape->couplings[q] : scratch;
+      EvaluateSubnet(q, v.row(j), J_x_y != nullptr, &rec, &t, &ds_du, &dt_du);
+      rec.updated_in = v.row(i);
+      v.row(i) = (v.row(i).array() * rec.exp_s.array() + t.array()).matrix();
+      if (log_det) *log_det += rec.s.transpose();
+      if (J_x_y) {
+        // Row i of the step Jacobian: [d v_i'/d v_i, d v_i'/d v_j] = [e^s, v_i e^s s' + t'].
+        const Eigen::ArrayXXd a_ii = rec.exp_s.array();
+        const Eigen::ArrayXXd a_ij = rec.updated_in.array() * a_ii * ds_du.array() + dt_du.array();
+        for (int col = 0; col < 2; ++col) {
+          const int ri = i + 2 * col, rj = j + 2 * col;
+          J_x_y->row(ri) = (a_ii * J_x_y->row(ri).array() + a_ij * J_x_y->row(rj).array()).matrix();
+        }
+      }
+    }
+    const Eigen::Matrix2d& R = rotations_[b];
+    v = R * v;
+    if (J_x_y) {
+      // J <- R J, one 2 x M column block of the per-point matrices at a time.
+      for (int col = 0; col < 2; ++col) {
+        Eigen::Matrix2Xd block = R * J_x_y->middleRows(2 * col, 2);
+        J_x_y->middleRows(2 * col, 2) = block;
+      }
+    }
+  }
+  return v;
+}
+
+Eigen::Matrix2Xd CouplingInn::Inverse(const Eigen::Ref<const Eigen::Matrix2Xd>& x,
+                                      Jacobians2* J_x_y_at_y) const {
+  const InnArchitecture& a = architecture_;
+  const Eigen::Index m = x.cols();
+  Eigen::Matrix2Xd v = x;
+  // M accumulates the forward Jacobian from the output end: M <- M * A_step.
+  Jacobians2* M = J_x_y_at_y;
+  if (M) SetIdentity(M, m);
+  InnTape::Coupling rec;
+  Eigen::RowVectorXd t, ds_du, dt_du;
+  for (int b = a.blocks - 1; b >= 0; --b) {
+    const Eigen::Matrix2d& R = rotations_[b];
+    v = R.transpose() * v;
+    if (M) {
+      // M <- M R: each row of a per-point matrix is multiplied by R on the right.
+      for (int r = 0; r < 2; ++r) {
+        const Eigen::ArrayXXd m0 = M->row(r), m1 = M->row(r + 2);
+        M->row(r) = (m0 * R(0, 0) + m1 * R(1, 0)).matrix();
+        M->row(r + 2) = (m0 * R(0, 1) + m1 * R(1, 1)).matrix();
+      }
+    }
+    for (int c = 1; c >= 0; --c) {
+      const int q = 2 * b + c;
+      const int i = c, j = 1 - c;
+      EvaluateSubnet(q, v.row(j), M != nullptr, &rec, &t, &ds_du, &dt_du);
+      v.row(i) = ((v.row(i).array() - t.array()) / rec.exp_s.array()).matrix();
+      if (M) {
+        const Eigen::ArrayXXd a_ij =
+            v.row(i).array() * rec.exp_s.array() * ds_du.array() + dt_du.array();
+        // M <- M A with A = I except A(i,i) = e^s, A(i,j) = a_ij:
+        // (M A)(:, j) = M(:, j) + a_ij M(:, i), then (M A)(:, i) = e^s M(:, i).
+        for (int r = 0; r < 2; ++r) {
+          const int mi = r + 2 * i, mj = r + 2 * j;
+          M->row(mj) = (M->row(mj).array() + a_ij * M->row(mi).array()).matrix();
+          M->row(mi) = (M->row(mi).array() * rec.exp_s.array()).matrix();
+        }
+      }
+    }
+  }
+  return v;
+}
+
+void CouplingInn::Backward(const InnTape& tape, const Eigen::Ref<const Eigen::Matrix2Xd>& g,
+                           Eigen::VectorXd* grad_theta, Eigen::Matrix2Xd* grad_y,
+                           Eigen::MatrixXd* per_point) const {
+  const InnArchitecture& a = architecture_;
+  const Eigen::Index m = g.cols();
+  if (tape.num_points != m || static_cast<int>(tape.couplings.size()) != 2 * a.blocks) {
+    throw Error("CouplingInn::Backward: the tape does not match the cotangents (" +
+                std::to_string(tape.num_points) + " taped points, " + std::to_string(m) +
+                " cotangent columns)");
+  }
+  const int per_subnet = a.NumSubnetParameters();
+  if (grad_theta) grad_theta->setZero(num_parameters());
+  if (per_point) per_point->resize(m, num_parameters());
+  Eigen::Matrix2Xd G = g;
+  Eigen::MatrixXd delta, delta_prev;
+  for (int b = a.blocks - 1; b >= 0; --b) {
+    G = rotations_[b].transpose() * G;
+    for (int c = 1; c >= 0; --c) {
+      const int q = 2 * b + c;
+      const int i = c, j = 1 - c;
+      const InnTape::Coupling& rec = tape.couplings[q];
+      const double* base = parameters_.data() + static_cast<std::ptrdiff_t>(q) * per_subnet;
+      const std::ptrdiff_t param_base = static_cast<std::ptrdiff_t>(q) * per_subnet;
+      const Eigen::ArrayXXd g_out = G.row(i).array();
+      G.row(i) = (g_out * rec.exp_s.array()).matrix();
+      delta.resize(2, m);
+      delta.row(0) = (g_out * rec.updated_in.array() * rec.exp_s.array() *
+                      (1.0 - (rec.s.array() / a.clamp).square()))
+                         .matrix();
+      delta.row(1) = g_out.matrix();
+      for (int l = a.depth; l >= 0; --l) {
+        const Layer& layer = layers_[l];
+        const Eigen::MatrixXd& a_prev = l == 0 ? rec.features : rec.post[l - 1];
+        if (grad_theta) {
+          Eigen::Map<Eigen::MatrixXd> gW(grad_theta->data() + param_base + layer.weight_offset,
+                                         layer.rows, layer.cols);
+          gW.noalias() += delta * a_prev.transpose();
+          grad_theta->segment(param_base + layer.bias_offset, layer.rows) += delta.rowwise().sum();
+        }
+        if (per_point) {
+          for (int col = 0; col < layer.cols; ++col) {
+            const auto a_col = a_prev.row(col).transpose().array();
+            for (int row = 0; row < layer.rows; ++row) {
+              per_point->col(param_base + layer.weight_offset + row + layer.rows * col) =
+                  (delta.row(row).transpose().array() * a_col).matrix();
+            }
+          }
+          for (int row = 0; row < layer.rows; ++row) {
+            per_point->col(param_base + layer.bias_offset + row) = delta.row(row).transpose();
+          }
+        }
+        ConstMatrixMap W(base + layer.weight_offset, layer.rows, layer.cols);
+        delta_prev.noalias() = W.transpose() * delta;
+        if (l > 0) {
+          delta = (delta_prev.array() * ActivationDerivative(a.activation, rec.pre[l - 1].array(),
+                                                             rec.post[l - 1].array()))
+                      .matrix();
+        }
+      }
+      // delta_prev now holds the cotangent of the features.
+      G.row(j) += (delta_prev.array() * rec.features_du.array()).colwise().sum().matrix();
+    }
+  }
+  if (grad_y) *grad_y = G;
+}
+
+void CouplingInn::ParameterJacobian(const Eigen::Ref<const Eigen::Matrix2Xd>& y,
+                                    Eigen::MatrixXd* J) const {
+  InnTape tape;
+  Forward(y, nullptr, nullptr, &tape);
+  const Eigen::Index m = y.cols();
+  Eigen::MatrixXd rows;
+  J->resize(2 * m, num_parameters());
+  for (int d = 0; d < 2; ++d) {
+    Eigen::Matrix2Xd g = Eigen::Matrix2Xd::Zero(2, m);
+    g.row(d).setOnes();
+    Backward(tape, g, nullptr, nullptr, &rows);
+    for (Eigen::Index k = 0; k < m; ++k) J->row(2 * k + d) = rows.row(k);
+  }
+}
+
+InnWorkspace CouplingInn::MakeWorkspace() const {
+  InnWorkspace ws;
+  for (const Layer& layer : layers_) {
+    ws.layer_values.emplace_back(Eigen::VectorXd::Zero(layer.rows));
+    ws.layer_tangents.emplace_back(Eigen::VectorXd::Zero(layer.rows));
+  }
+  ws.features = Eigen::VectorXd::Zero(architecture_.NumFeatures());
+  ws.features_du = Eigen::VectorXd::Zero(architecture_.NumFeatures());
+  return ws;
+}
+
+void CouplingInn::SubnetPoint(int q, double u, InnWorkspace& ws, double* s, double* exp_s,
+                              double* t, double* ds_du, double* dt_du) const noexcept {
+  const InnArchitecture& a = architecture_;
+  const double* base =
+      parameters_.data() + static_cast<std::ptrdiff_t>(q) * a.NumSubnetParameters();
+  FeaturesPoint(u, a.fourier_frequencies, ws.features, ws.features_du);
+  const Eigen::VectorXd* in = &ws.features;
+  const Eigen::VectorXd* din = &ws.features_du;
+  for (int l = 0; l < a.depth; ++l) {
+    const Layer& layer = layers_[l];
+    ConstMatrixMap W(base + layer.weight_offset, layer.rows, layer.cols);
+    Eigen::VectorXd& z = ws.layer_values[l];
+    Eigen::VectorXd& dz = ws.layer_tangents[l];
+    z.noalias() = W * *in;
+    dz.noalias() = W * *din;
+    for (int r = 0; r < layer.rows; ++r) {
+      double d;
+      z[r] = ActivateScalar(a.activation, z[r] + base[layer.bias_offset + r], &d);
+      dz[r] *= d;
+    }
+    in = &z;
+    din = &dz;
+  }
+  const Layer& out_layer = layers_[a.depth];
+  ConstMatrixMap W_out(base + out_layer.weight_offset, 2, out_layer.cols);
+  const double raw = W_out.row(0).dot(*in) + base[out_layer.bias_offset];
+  const double th = std::tanh(raw / a.clamp);
+  *s = a.clamp * th;
+  *exp_s = std::exp(*s);
+  *t = W_out.row(1).dot(*in) + base[out_layer.bias_offset + 1];
+  *ds_du = (1.0 - th * th) * W_out.row(0).dot(*din);
+  *dt_du = W_out.row(1).dot(*din);
+}
+
+Eigen::Vector2d CouplingInn::ForwardPoint(const Eigen::Vector2d& y, Eigen::Matrix2d* J_x_y,
+                                          InnWorkspace& ws) const noexcept {
+  const InnArchitecture& a = architecture_;
+  Eigen::Vector2d v = y;
+  Eigen::Matrix2d J = Eigen::Matrix2d::Identity();
+  for (int b = 0; b < a.blocks; ++b) {
+    for (int c = 0; c < 2; ++c) {
+      const int q = 2 * b + c;
+      const int i = c, j = 1 - c;
+      double s, exp_s, t, ds, dt;
+      SubnetPoint(q, v[j], ws, &s, &exp_s, &t, &ds, &dt);
+      const double a_ij = v[i] * exp_s * ds + dt;
+      J.row(i) = exp_s * J.row(i) + a_ij * J.row(j);
+      v[i] = v[i] * exp_s + t;
+    }
+    v = rotations_[b] * v;
+    J = rotations_[b] * J;
+  }
+  if (J_x_y) *J_x_y = J;
+  return v;
+}
+
+void CouplingInn::InverseWithJacobian(const Eigen::Vector2d& x, Eigen::Vector2d* y,
+                                      Eigen::Matrix2d* J_x_y, InnWorkspace& ws) const noexcept {
+  const InnArchitecture& a = architecture_;
+  Eigen::Vector2d v = x;
+  Eigen::Matrix2d M = Eigen::Matrix2d::Identity();
+  for (int b = a.blocks - 1; b >= 0; --b) {
+    v = rotations_[b].transpose() * v;
+    M = M * rotations_[b];
+    for (int c = 1; c >= 0; --c) {
+      const int q = 2 * b + c;
+      const int i = c, j = 1 - c;
+      double s, exp_s, t, ds, dt;
+      SubnetPoint(q, v[j], ws, &s, &exp_s, &t, &ds, &dt);
+      v[i] = (v[i] - t) / exp_s;
+      const double a_ij = v[i] * exp_s * ds + dt;
+      M.col(j) += a_ij * M.col(i);
+      M.col(i) *= exp_s;
+    }
+  }
+  *y = v;
+  if (J_x_y) *J_x_y = M;
+}
+
+}  // namespace sddt

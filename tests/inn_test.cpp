@@ -1,0 +1,243 @@
+// Property tests of the coupling INN, instantiated for several architectures: exact inverse,
+// every derivative against central finite differences, log-determinant, single-point paths.
+#include "sddt/inn.hpp"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <Eigen/LU>
+
+#include "sddt/error.hpp"
+
+namespace sddt {
+namespace {
+
+struct InnCase {
+  const char* name;
+  InnArchitecture architecture;
+  double output_scale;  // standard deviation of the output layers' random weights
+};
+
+InnArchitecture Arch(int blocks, int width, int depth, int fourier, Activation act) {
+  InnArchitecture a;
+  a.blocks = blocks;
+  a.width = width;
+  a.depth = depth;
+  a.fourier_frequencies = fourier;
+  a.activation = act;
+  return a;
+}
+
+class InnProperties : public ::testing::TestWithParam<InnCase> {
+ protected:
+  void SetUp() override {
+    inn_ = CouplingInn(GetParam().architecture, 7);
+    // Large output weights make a strongly non-linear map (the clamp keeps it invertible);
+    // Fourier subnets need less to reach Jacobian entries of the order of 10.
+    inn_.Initialize(11, GetParam().output_scale);
+  }
+  Eigen::Matrix2Xd RandomPoints(int n, double scale, unsigned seed = 3) const {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> uni(-scale, scale);
+    Eigen::Matrix2Xd p(2, n);
+    for (int k = 0; k < n; ++k) p.col(k) << uni(rng), uni(rng);
+    return p;
+  }
+  CouplingInn inn_;
+};
+
+TEST_P(InnProperties, IdentityWhenOutputLayersAreZero) {
+  CouplingInn identity(GetParam().architecture, 5);
+  const Eigen::Matrix2Xd y = RandomPoints(50, 3.0);
+  EXPECT_LT((identity.Forward(y) - y).cwiseAbs().maxCoeff(), 1e-14);
+}
+
+TEST_P(InnProperties, MapIsNotTrivial) {
+  const Eigen::Matrix2Xd y = RandomPoints(50, 1.0);
+  EXPECT_GT((inn_.Forward(y) - y).cwiseAbs().maxCoeff(), 0.1);
+  Jacobians2 J;
+  inn_.Forward(y, &J);
+  EXPECT_GT(J.cwiseAbs().maxCoeff(), 1.5);
+}
+
+TEST_P(InnProperties, InverseRoundTripsToMachinePrecision) {
+  for (double scale : {1.0, 10.0, 1e3, 1e6}) {
+    const Eigen::Matrix2Xd y = RandomPoints(200, scale);
+    const Eigen::Matrix2Xd x = inn_.Forward(y);
+    ASSERT_TRUE(x.allFinite()) << "scale " << scale;
+    const Eigen::Matrix2Xd y_back = inn_.Inverse(x);
+    const Eigen::Matrix2Xd x_back = inn_.Forward(inn_.Inverse(y));
+    for (int k = 0; k < y.cols(); ++k) {
+      const double ny = std::max(1.0, y.col(k).norm());
+      EXPECT_LT((y_back.col(k) - y.col(k)).norm() / ny, 1e-12) << "scale " << scale;
+      EXPECT_LT((x_back.col(k) - y.col(k)).norm() / ny, 1e-12) << "scale " << scale;
+    }
+  }
+}
+
+TEST_P(InnProperties, InputJacobianMatchesFiniteDifferences) {
+  const Eigen::Matrix2Xd y = RandomPoints(20, 1.5);
+  Jacobians2 J;
+  Eigen::VectorXd log_det;
+  inn_.Forward(y, &J, &log_det);
+  const double h = 1e-6;
+  for (int k = 0; k < y.cols(); ++k) {
+    Eigen::Matrix2d fd;
+    for (int d = 0; d < 2; ++d) {
+      Eigen::Matrix2Xd yp = y.col(k), ym = y.col(k);
+      yp(d, 0) += h;
+      ym(d, 0) -= h;
+      fd.col(d) = (inn_.Forward(yp) - inn_.Forward(ym)) / (2 * h);
+    }
+    const Eigen::Matrix2d Jk = Eigen::Map<const Eigen::Matrix2d>(J.col(k).data());
+    EXPECT_LT((Jk - fd).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, fd.cwiseAbs().maxCoeff()));
+    EXPECT_NEAR(log_det[k], std::log(std::abs(Jk.determinant())), 1e-10);
+  }
+}
+
+TEST_P(InnProperties, InverseReportsTheForwardJacobianAtItsOutput) {
+  const Eigen::Matrix2Xd x = RandomPoints(30, 2.0);
+  Jacobians2 J_inv, J_fwd;
+  const Eigen::Matrix2Xd y = inn_.Inverse(x, &J_inv);
+  inn_.Forward(y, &J_fwd);
+  EXPECT_LT((J_inv - J_fwd).cwiseAbs().maxCoeff(),
+            1e-10 * std::max(1.0, J_fwd.cwiseAbs().maxCoeff()));
+}
+
+TEST_P(InnProperties, SinglePointPathsMatchBatches) {
+  const Eigen::Matrix2Xd y = RandomPoints(10, 2.0);
+  Jacobians2 J;
+  const Eigen::Matrix2Xd x = inn_.Forward(y, &J);
+  InnWorkspace ws = inn_.MakeWorkspace();
+  for (int k = 0; k < y.cols(); ++k) {
+    Eigen::Matrix2d Jp, Jq;
+    const Eigen::Vector2d xp = inn_.ForwardPoint(y.col(k), &Jp, ws);
+    EXPECT_LT((xp - x.col(k)).norm(), 1e-13 * std::max(1.0, x.col(k).norm()));
+    EXPECT_LT((Jp - Eigen::Map<const Eigen::Matrix2d>(J.col(k).data())).norm(), 1e-11 * Jp.norm());
+    Eigen::Vector2d yq;
+    inn_.InverseWithJacobian(x.col(k), &yq, &Jq, ws);
+    EXPECT_LT((yq - y.col(k)).norm(), 1e-12 * std::max(1.0, y.col(k).norm()));
+    EXPECT_LT((Jq - Jp).norm(), 1e-10 * Jp.norm());
+  }
+}
+
+TEST_P(InnProperties, ParameterJacobianMatchesFiniteDifferences) {
+  const Eigen::Matrix2Xd y = RandomPoints(6, 1.5);
+  Eigen::MatrixXd J;
+  inn_.ParameterJacobian(y, &J);
+  ASSERT_EQ(J.rows(), 12);
+  ASSERT_EQ(J.cols(), inn_.num_parameters());
+  CouplingInn probe = inn_;
+  const Eigen::VectorXd theta = inn_.parameters();
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> pick(0, inn_.num_parameters() - 1);
+  const double h = 1e-6;
+  // Every parameter of the first and the last subnet, and a random sample of the rest.
+  std::vector<int> indices;
+  const int per_subnet = GetParam().architecture.NumSubnetParameters();
+  for (int p = 0; p < per_subnet; ++p) indices.push_back(p);
+  for (int p = inn_.num_parameters() - per_subnet; p < inn_.num_parameters(); ++p)
+    indices.push_back(p);
+  for (int r = 0; r < 200; ++r) indices.push_back(pick(rng));
+  for (int p : indices) {
+    Eigen::VectorXd tp = theta, tm = theta;
+    tp[p] += h;
+    tm[p] -= h;
+    probe.set_parameters(tp);
+    const Eigen::Matrix2Xd xp = probe.Forward(y);
+    probe.set_parameters(tm);
+    const Eigen::Matrix2Xd xm = probe.Forward(y);
+    const Eigen::Matrix2Xd fd = (xp - xm) / (2 * h);
+    for (int k = 0; k < y.cols(); ++k) {
+      for (int d = 0; d < 2; ++d) {
+        ASSERT_NEAR(J(2 * k + d, p), fd(d, k), 1e-6 * std::max(1.0, std::abs(fd(d, k))))
+            << "parameter " << p << " point " << k << " output " << d;
+      }
+    }
+  }
+}
+
+TEST_P(InnProperties, BackwardAgreesWithTheJacobianAndFiniteDifferences) {
+  const Eigen::Matrix2Xd y = RandomPoints(9, 1.5);
+  const Eigen::Matrix2Xd g = RandomPoints(9, 1.0, 17);
+  InnTape tape;
+  inn_.Forward(y, nullptr, nullptr, &tape);
+  Eigen::VectorXd grad;
+  Eigen::Matrix2Xd grad_y;
+  Eigen::MatrixXd rows;
+  inn_.Backward(tape, g, &grad, &grad_y, &rows);
+  Eigen::MatrixXd J;
+  inn_.ParameterJacobian(y, &J);
+  Eigen::VectorXd expected = Eigen::VectorXd::Zero(inn_.num_parameters());
+  for (int k = 0; k < y.cols(); ++k) {
+    const Eigen::RowVectorXd row_k = g(0, k) * J.row(2 * k) + g(1, k) * J.row(2 * k + 1);
+    EXPECT_LT((rows.row(k) - row_k).cwiseAbs().maxCoeff(),
+              1e-12 * std::max(1.0, row_k.cwiseAbs().maxCoeff()));
+    expected += row_k.transpose();
+  }
+  EXPECT_LT((grad - expected).cwiseAbs().maxCoeff(),
+            1e-11 * std::max(1.0, expected.cwiseAbs().maxCoeff()));
+  // Input cotangent: d/dy of g . F(y) by finite differences.
+  const double h = 1e-6;
+  for (int k = 0; k < y.cols(); ++k) {
+    for (int d = 0; d < 2; ++d) {
+      Eigen::Matrix2Xd yp = y.col(k), ym = y.col(k);
+      yp(d, 0) += h;
+      ym(d, 0) -= h;
+      const double fd = g.col(k).dot((inn_.Forward(yp) - inn_.Forward(ym)).col(0)) / (2 * h);
+      EXPECT_NEAR(grad_y(d, k), fd, 1e-6 * std::max(1.0, std::abs(fd)));
+    }
+  }
+}
+
+TEST_P(InnProperties, NoNonFiniteValuesFarAway) {
+  const Eigen::Matrix2Xd y = RandomPoints(100, 1e6, 9);
+  Jacobians2 J;
+  Eigen::VectorXd log_det;
+  EXPECT_TRUE(inn_.Forward(y, &J, &log_det).allFinite());
+  EXPECT_TRUE(J.allFinite());
+  EXPECT_TRUE(log_det.allFinite());
+  EXPECT_TRUE(inn_.Inverse(y, &J).allFinite());
+  EXPECT_TRUE(J.allFinite());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Architectures, InnProperties,
+    ::testing::Values(InnCase{"tanh_plain", Arch(3, 8, 1, 0, Activation::kTanh), 0.4},
+                      InnCase{"tanh_deep", Arch(4, 6, 3, 0, Activation::kTanh), 0.4},
+                      InnCase{"silu_fourier", Arch(3, 8, 2, 4, Activation::kSilu), 0.15},
+                      InnCase{"tanh_fourier", Arch(2, 5, 2, 8, Activation::kTanh), 0.15}),
+    [](const ::testing::TestParamInfo<InnCase>& param_info) {
+      return std::string(param_info.param.name);
+    });
+
+TEST(InnArchitecture, CountsAndValidation) {
+  InnArchitecture a = Arch(8, 64, 2, 0, Activation::kTanh);
+  // The paper's network: 8 blocks of 1-64-64-2 subnets, two couplings each.
+  EXPECT_EQ(a.NumSubnetParameters(), (1 * 64 + 64) + (64 * 64 + 64) + (64 * 2 + 2));
+  EXPECT_EQ(CouplingInn(a).num_parameters(), 16 * a.NumSubnetParameters());
+  std::string why;
+  a.depth = 0;
+  EXPECT_FALSE(a.IsValid(&why));
+  EXPECT_NE(why.find("depth"), std::string::npos);
+  EXPECT_THROW(CouplingInn{a}, InputError);
+  EXPECT_THROW(ActivationFromString("relu"), InputError);
+}
+
+TEST(Inn, InitialisationIsDeterministicForASeed) {
+  CouplingInn a(InnArchitecture(), 3), b(InnArchitecture(), 3), c(InnArchitecture(), 4);
+  a.Initialize(42, 0.1);
+  b.Initialize(42, 0.1);
+  c.Initialize(43, 0.1);
+  EXPECT_EQ(a.parameters(), b.parameters());
+  EXPECT_NE(a.parameters(), c.parameters());
+}
+
+TEST(Inn, RejectsParametersOfTheWrongSize) {
+  CouplingInn inn;
+  EXPECT_THROW(inn.set_parameters(Eigen::VectorXd::Zero(3)), InputError);
+}
+
+}  // namespace
+}  // namespace sddt
