@@ -25,7 +25,7 @@ struct Normalisation {
 struct Model {
   static constexpr int kFormatVersion = 1;
   InnArchitecture architecture;
-  Eigen::VectorXd parameters;   // size architecture.NumParameters()
+  Eigen::VectorXd parameters;  // size architecture.NumParameters()
   BaseSystemParams base;
   Normalisation normalisation;
   Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();  // pose of the surface frame in world

@@ -1,0 +1,97 @@
+// The paper's base O.A.S. system (eq. base_sys), written in Cartesian form about the centre:
+// with d = (x - c_x, z - c_z), r = |d| and s = direction * angular_speed,
+//   (x, z)' = mu (1 - r^2 / R^2) d + s (-d_z, d_x),   y' = -alpha y,
+// which is r' = mu (1 - r^2/R^2) r, w' = s in polar coordinates.
+#include "sddt/base_system.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "sddt/error.hpp"
+
+namespace sddt {
+namespace {
+constexpr double kTwoPi = 6.283185307179586476925286766559;
+
+bool PositiveFinite(double v) { return std::isfinite(v) && v > 0.0; }
+}  // namespace
+
+bool BaseSystemParams::IsValid(std::string* why) const {
+  std::string reason;
+  if (!PositiveFinite(mu)) {
+    reason = "mu must be a positive finite number";
+  } else if (!PositiveFinite(alpha)) {
+    reason = "alpha must be a positive finite number";
+  } else if (!PositiveFinite(radius)) {
+    reason = "radius must be a positive finite number";
+  } else if (!centre.allFinite()) {
+    reason = "centre must be finite";
+  } else if (!PositiveFinite(angular_speed)) {
+    reason = "angular_speed must be a positive finite number";
+  } else if (direction != 1 && direction != -1) {
+    reason = "direction must be +1 (counter-clockwise) or -1 (clockwise)";
+  }
+  if (why != nullptr) *why = reason;
+  return reason.empty();
+}
+
+double BaseSystemParams::Period() const { return kTwoPi / angular_speed; }
+
+BaseSystem::BaseSystem(const BaseSystemParams& params) : params_(params) {
+  std::string why;
+  if (!params_.IsValid(&why)) throw InputError("base system: " + why);
+}
+
+Eigen::Vector2d BaseSystem::PlanarVelocity(const Eigen::Vector2d& p) const noexcept {
+  const Eigen::Vector2d d = p - params_.centre;
+  const double radial = params_.mu * (1.0 - d.squaredNorm() / (params_.radius * params_.radius));
+  const double s = params_.direction * params_.angular_speed;
+  return Eigen::Vector2d(radial * d.x() - s * d.y(), radial * d.y() + s * d.x());
+}
+
+Eigen::Vector3d BaseSystem::Velocity(const Eigen::Vector3d& y) const noexcept {
+  const Eigen::Vector2d v = PlanarVelocity(Eigen::Vector2d(y.x(), y.z()));
+  return Eigen::Vector3d(v.x(), -params_.alpha * y.y(), v.y());
+}
+
+Eigen::Matrix2d BaseSystem::PlanarJacobian(const Eigen::Vector2d& p) const noexcept {
+  const Eigen::Vector2d d = p - params_.centre;
+  const double inv_r2 = 1.0 / (params_.radius * params_.radius);
+  const double radial = params_.mu * (1.0 - d.squaredNorm() * inv_r2);
+  const double s = params_.direction * params_.angular_speed;
+  // d(radial * d)/dd = radial I - 2 mu / R^2 d d^T; the rotation part is constant.
+  Eigen::Matrix2d J =
+      radial * Eigen::Matrix2d::Identity() - 2.0 * params_.mu * inv_r2 * d * d.transpose();
+  J(0, 1) -= s;
+  J(1, 0) += s;
+  return J;
+}
+
+Eigen::Vector2d BaseSystem::CyclePoint(double phi) const noexcept {
+  return params_.centre + params_.radius * Eigen::Vector2d(std::cos(phi), std::sin(phi));
+}
+
+Eigen::Matrix2Xd BaseSystem::SampleCycle(int n) const {
+  if (n < 1) {
+    std::ostringstream message;
+    message << "SampleCycle: need at least one sample, got " << n;
+    throw InputError(message.str());
+  }
+  Eigen::Matrix2Xd points(2, n);
+  for (int i = 0; i < n; ++i) {
+    points.col(i) = CyclePoint(params_.direction * kTwoPi * i / n);
+  }
+  return points;
+}
+
+FloquetMultipliers BaseSystem::AnalyticMultipliers() const {
+  // Linearising r' = mu (1 - r^2/R^2) r at r = R gives -2 mu; y' = -alpha y gives -alpha.
+  const double T = params_.Period();
+  FloquetMultipliers m;
+  m.tangential = 1.0;
+  m.radial = std::exp(-2.0 * params_.mu * T);
+  m.normal = std::exp(-params_.alpha * T);
+  return m;
+}
+
+}  // namespace sddt

@@ -1,0 +1,102 @@
+// sddt rollout MODEL --start x,y,z [--start ...] --duration T [--dt DT] -o traj.csv
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "atomic_file.hpp"
+#include "cli/command.hpp"
+#include "sddt/model.hpp"
+#include "sddt/policy.hpp"
+#include "sddt/rollout.hpp"
+
+namespace sddt::cli {
+namespace {
+
+// "x,y,z" -> three finite numbers, or false.
+bool ParseStart(const std::string& text, Eigen::Vector3d* p) {
+  std::istringstream in(text);
+  std::string item;
+  int i = 0;
+  while (std::getline(in, item, ',')) {
+    if (i == 3) return false;
+    std::size_t used = 0;
+    try {
+      (*p)[i] = std::stod(item, &used);
+    } catch (const std::exception&) {
+      return false;
+    }
+    if (used != item.size() || !std::isfinite((*p)[i])) return false;
+    ++i;
+  }
+  return i == 3 && text.back() != ',';
+}
+
+Command SetupRollout(CLI::App& app) {
+  struct Options {
+    std::string model;
+    std::vector<std::string> starts;
+    double duration = 0.0;
+    double dt = 0.01;
+    std::string method = "rk4";
+    bool world = false;
+    std::string output;
+  };
+  auto options = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand("rollout", "Integrate the policy from one or more starts");
+  sub->add_option("MODEL", options->model, "Model file (JSON)")->required();
+  const CLI::Validator xyz(
+      [](std::string& value) {
+        Eigen::Vector3d p;
+        return ParseStart(value, &p)
+                   ? std::string()
+                   : "expected three comma-separated numbers x,y,z, got '" + value + "'";
+      },
+      "x,y,z");
+  sub->add_option("--start", options->starts,
+                  "Start point x,y,z (surface frame, sketch units; world with --world); repeatable")
+      ->required()
+      ->allow_extra_args(false)
+      ->check(xyz);
+  sub->add_option("--duration", options->duration, "Integration time")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--dt", options->dt, "Sample spacing (and RK4 step)")->check(CLI::PositiveNumber);
+  sub->add_option("--method", options->method, "Integrator")
+      ->check(CLI::IsMember({"rk4", "dopri5"}));
+  sub->add_flag("--world", options->world, "Starts and output in world coordinates (X_WS)");
+  sub->add_option("-o,--output", options->output, "CSV file to write (traj,t,x,y,z)")->required();
+  return {sub, [options]() {
+            const Policy policy(LoadModel(options->model));
+            Eigen::Matrix3Xd starts(3, static_cast<Eigen::Index>(options->starts.size()));
+            for (std::size_t i = 0; i < options->starts.size(); ++i) {
+              Eigen::Vector3d p;
+              ParseStart(options->starts[i], &p);  // validated by CLI11
+              starts.col(static_cast<Eigen::Index>(i)) = p;
+            }
+            RolloutOptions rollout;
+            rollout.duration = options->duration;
+            rollout.dt = options->dt;
+            rollout.method = RolloutMethodFromString(options->method);
+            rollout.world = options->world;
+            const std::vector<Trajectory> trajectories = Rollout(policy, starts, rollout);
+            std::ostringstream csv;
+            csv << std::setprecision(17) << "traj,t,x,y,z\n";
+            for (std::size_t j = 0; j < trajectories.size(); ++j) {
+              const Trajectory& tr = trajectories[j];
+              for (Eigen::Index k = 0; k < tr.t.size(); ++k) {
+                csv << j << ',' << tr.t[k] << ',' << tr.x(0, k) << ',' << tr.x(1, k) << ','
+                    << tr.x(2, k) << '\n';
+              }
+            }
+            WriteFileAtomically(options->output, csv.str());
+            std::cout << "wrote " << options->output << ": " << trajectories.size()
+                      << " trajectories, " << (trajectories.empty() ? 0 : trajectories[0].t.size())
+                      << " samples each (" << ToString(rollout.method) << ", "
+                      << (rollout.world ? "world" : "surface") << " frame)\n";
+            return kExitOk;
+          }};
+}
+
+}  // namespace
+SDDT_REGISTER_COMMAND(rollout, SetupRollout);
+}  // namespace sddt::cli
