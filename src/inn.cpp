@@ -46,11 +46,13 @@ class NormalDraws {
   bool has_spare_ = false;
 };
 
-// Activation and its derivative, elementwise on arrays. `pre` is the pre-activation.
+// Activation and its derivative, elementwise on arrays. `pre` is the pre-activation. tanh is
+// written through exp, which Eigen vectorises (its double tanh is scalar std::tanh, several times
+// slower); the absolute error stays at rounding level.
 template <typename In, typename Out>
 void Activate(Activation activation, const In& pre, Out& post) {
   if (activation == Activation::kTanh) {
-    post = pre.tanh();
+    post = 1.0 - 2.0 / (1.0 + (2.0 * pre).exp());
   } else {
     post = pre / (1.0 + (-pre).exp());
   }
@@ -67,17 +69,6 @@ auto ActivationDerivative(Activation activation, const In& pre, const Post& post
     d = sig * (1.0 + pre * (1.0 - sig));
   }
   return d;
-}
-
-inline double ActivateScalar(Activation activation, double z, double* derivative) {
-  if (activation == Activation::kTanh) {
-    const double a = std::tanh(z);
-    *derivative = 1.0 - a * a;
-    return a;
-  }
-  const double sig = 1.0 / (1.0 + std::exp(-z));
-  *derivative = sig * (1.0 + z * (1.0 - sig));
-  return z * sig;
 }
 
 // Subnets see w = L tanh(u / L) rather than u: nearly the same near the sketch (|u| <~ 1.5) but
@@ -110,19 +101,20 @@ void Features(const Eigen::Ref<const Eigen::RowVectorXd>& u, int frequencies, Ei
   }
 }
 
-inline void FeaturesPoint(double u, int frequencies, Eigen::VectorXd& f, Eigen::VectorXd& f_du) {
+// The same for one value: column 0 the features, column 1 their derivatives.
+inline void FeaturesPoint(double u, int frequencies, Eigen::MatrixX2d& f) {
   const double th = std::tanh(u / kInputSaturation);
   const double w = kInputSaturation * th, dw_du = 1.0 - th * th;
-  f[0] = w;
-  f_du[0] = dw_du;
+  f(0, 0) = w;
+  f(0, 1) = dw_du;
   if (frequencies == 0) return;
   const double s1 = std::sin(kPi * w), c1 = std::cos(kPi * w);
   double sk = s1, ck = c1;
   for (int k = 1; k <= frequencies; ++k) {
-    f[2 * k - 1] = sk;
-    f[2 * k] = ck;
-    f_du[2 * k - 1] = k * kPi * ck * dw_du;
-    f_du[2 * k] = -k * kPi * sk * dw_du;
+    f(2 * k - 1, 0) = sk;
+    f(2 * k, 0) = ck;
+    f(2 * k - 1, 1) = k * kPi * ck * dw_du;
+    f(2 * k, 1) = -k * kPi * sk * dw_du;
     const double next_s = sk * c1 + ck * s1;
     ck = ck * c1 - sk * s1;
     sk = next_s;
@@ -465,12 +457,11 @@ void CouplingInn::ParameterJacobian(const Eigen::Ref<const Eigen::Matrix2Xd>& y,
 
 InnWorkspace CouplingInn::MakeWorkspace() const {
   InnWorkspace ws;
-  for (const Layer& layer : layers_) {
-    ws.layer_values.emplace_back(Eigen::VectorXd::Zero(layer.rows));
-    ws.layer_tangents.emplace_back(Eigen::VectorXd::Zero(layer.rows));
+  for (int l = 0; l < architecture_.depth; ++l) {
+    ws.layers.emplace_back(Eigen::MatrixX2d::Zero(layers_[l].rows, 2));
+    ws.post.emplace_back(Eigen::ArrayXd::Zero(layers_[l].rows));
   }
-  ws.features = Eigen::VectorXd::Zero(architecture_.NumFeatures());
-  ws.features_du = Eigen::VectorXd::Zero(architecture_.NumFeatures());
+  ws.features = Eigen::MatrixX2d::Zero(architecture_.NumFeatures(), 2);
   return ws;
 }
 
@@ -479,33 +470,38 @@ void CouplingInn::SubnetPoint(int q, double u, InnWorkspace& ws, double* s, doub
   const InnArchitecture& a = architecture_;
   const double* base =
       parameters_.data() + static_cast<std::ptrdiff_t>(q) * a.NumSubnetParameters();
-  FeaturesPoint(u, a.fourier_frequencies, ws.features, ws.features_du);
-  const Eigen::VectorXd* in = &ws.features;
-  const Eigen::VectorXd* din = &ws.features_du;
+  // Column 0 carries values, column 1 their derivatives with respect to u: one product per layer.
+  FeaturesPoint(u, a.fourier_frequencies, ws.features);
+  const Eigen::MatrixX2d* in = &ws.features;
   for (int l = 0; l < a.depth; ++l) {
     const Layer& layer = layers_[l];
     ConstMatrixMap W(base + layer.weight_offset, layer.rows, layer.cols);
-    Eigen::VectorXd& z = ws.layer_values[l];
-    Eigen::VectorXd& dz = ws.layer_tangents[l];
-    z.noalias() = W * *in;
-    dz.noalias() = W * *din;
-    for (int r = 0; r < layer.rows; ++r) {
-      double d;
-      z[r] = ActivateScalar(a.activation, z[r] + base[layer.bias_offset + r], &d);
-      dz[r] *= d;
+    Eigen::MatrixX2d& z = ws.layers[l];
+    // Coefficient-based product: for these sizes GEMM's blocking costs more than it saves.
+    z.noalias() = W.lazyProduct(*in);
+    z.col(0) += ConstVectorMap(base + layer.bias_offset, layer.rows);
+    Eigen::ArrayXd& e = ws.post[l];
+    if (a.activation == Activation::kTanh) {
+      e = (2.0 * z.col(0).array()).exp();
+      z.col(0).array() = 1.0 - 2.0 / (1.0 + e);
+      z.col(1).array() *= 1.0 - z.col(0).array().square();
+    } else {
+      e = 1.0 / (1.0 + (-z.col(0).array()).exp());  // sigmoid
+      z.col(1).array() *= e * (1.0 + z.col(0).array() * (1.0 - e));
+      z.col(0).array() *= e;
     }
     in = &z;
-    din = &dz;
   }
   const Layer& out_layer = layers_[a.depth];
   ConstMatrixMap W_out(base + out_layer.weight_offset, 2, out_layer.cols);
-  const double raw = W_out.row(0).dot(*in) + base[out_layer.bias_offset];
+  const Eigen::Matrix2d out = W_out.lazyProduct(*in);
+  const double raw = out(0, 0) + base[out_layer.bias_offset];
   const double th = std::tanh(raw / a.clamp);
   *s = a.clamp * th;
   *exp_s = std::exp(*s);
-  *t = W_out.row(1).dot(*in) + base[out_layer.bias_offset + 1];
-  *ds_du = (1.0 - th * th) * W_out.row(0).dot(*din);
-  *dt_du = W_out.row(1).dot(*din);
+  *t = out(1, 0) + base[out_layer.bias_offset + 1];
+  *ds_du = (1.0 - th * th) * out(0, 1);
+  *dt_du = out(1, 1);
 }
 
 Eigen::Vector2d CouplingInn::ForwardPoint(const Eigen::Vector2d& y, Eigen::Matrix2d* J_x_y,

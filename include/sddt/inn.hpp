@@ -62,8 +62,9 @@ struct InnTape {
 
 // Preallocated scratch for the allocation-free single-point path (one per thread).
 struct InnWorkspace {
-  std::vector<Eigen::VectorXd> layer_values, layer_tangents;
-  Eigen::VectorXd features, features_du;
+  std::vector<Eigen::MatrixX2d> layers;  // per hidden layer: values and d/du
+  std::vector<Eigen::ArrayXd> post;
+  Eigen::MatrixX2d features;
 };
 
 class CouplingInn {
