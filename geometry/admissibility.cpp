@@ -1,0 +1,423 @@
+// Admissibility of a sketch: closed, simple (CGAL exact predicates; crossings located with a box
+// intersection pass and exact segment intersections), non-degenerate; warnings for corners,
+// narrow necks and the drawing direction.
+#include "sddt/admissibility.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Fuzzy_sphere.h>
+#include <CGAL/Kd_tree.h>
+#include <CGAL/Polygon_2.h>
+#include <CGAL/Search_traits_2.h>
+#include <CGAL/Search_traits_adapter.h>
+#include <CGAL/box_intersection_d.h>
+#include <CGAL/intersections.h>
+#include <CGAL/property_map.h>
+#include <boost/iterator/counting_iterator.hpp>
+#include <nlohmann/json.hpp>
+
+#include "sddt/error.hpp"
+#include "sddt/sketch.hpp"
+
+namespace sddt {
+namespace {
+
+using Epick = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Epeck = CGAL::Exact_predicates_exact_constructions_kernel;
+constexpr double kPi = 3.14159265358979323846;
+constexpr size_t kMaxReportedCrossings = 100;
+
+std::string Num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+std::string Pt(const Eigen::Vector2d& p) { return "(" + Num(p.x()) + ", " + Num(p.y()) + ")"; }
+std::string Percent(double fraction) { return Num(100.0 * fraction) + "%"; }
+
+double Diagonal(const Eigen::Matrix2Xd& p) {
+  return (p.rowwise().maxCoeff() - p.rowwise().minCoeff()).norm();
+}
+
+// Crossings and touchings of the polyline's segments (closed: the last joins the first), found
+// from the pairs of segments whose bounding boxes meet, with exact intersections. Each location is
+// reported once per pair of distinct passes of the curve through it.
+std::vector<Crossing> FindCrossings(const Eigen::Matrix2Xd& p, bool closed, size_t* total) {
+  const int m = static_cast<int>(p.cols());
+  const int num_segments = closed ? m : m - 1;
+  std::vector<Epeck::Point_2> v;
+  v.reserve(static_cast<size_t>(m));
+  for (int i = 0; i < m; ++i) v.emplace_back(p(0, i), p(1, i));
+  std::vector<Epeck::Segment_2> segments;
+  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 2, int>;
+  std::vector<Box> boxes;
+  for (int k = 0; k < num_segments; ++k) {
+    segments.emplace_back(v[static_cast<size_t>(k)], v[static_cast<size_t>((k + 1) % m)]);
+    const Eigen::Vector2d a = p.col(k), b = p.col((k + 1) % m);
+    boxes.emplace_back(CGAL::Bbox_2(std::min(a.x(), b.x()), std::min(a.y(), b.y()),
+                                    std::max(a.x(), b.x()), std::max(a.y(), b.y())),
+                       k);
+  }
+  auto adjacent = [&](int i, int j) {
+    return std::abs(i - j) == 1 || (closed && std::abs(i - j) == num_segments - 1);
+  };
+  // Location -> segments through it (exact points, so grouping is exact).
+  std::map<Epeck::Point_2, std::set<int>> at;
+  auto add = [&](const Epeck::Point_2& x, int i, int j) {
+    auto& s = at[x];
+    s.insert(i);
+    s.insert(j);
+  };
+  CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& a, const Box& b) {
+    const int i = a.info(), j = b.info();
+    const auto& si = segments[static_cast<size_t>(i)];
+    const auto& sj = segments[static_cast<size_t>(j)];
+    if (!CGAL::do_intersect(si, sj)) return;
+    const auto result = CGAL::intersection(si, sj);
+    if (!result) return;
+    if (const Epeck::Point_2* x = boost::get<Epeck::Point_2>(&*result)) {
+      if (adjacent(i, j)) return;  // neighbours share their common vertex and nothing else
+      add(*x, i, j);
+    } else if (const Epeck::Segment_2* s = boost::get<Epeck::Segment_2>(&*result)) {
+      // Overlapping segments: the curve runs back over itself. Report the overlap's ends (for
+      // neighbours, the end that is not their shared vertex).
+      for (const auto& end : {s->source(), s->target()}) {
+        const bool shared_vertex = adjacent(i, j) && (end == si.source() || end == si.target()) &&
+                                   (end == sj.source() || end == sj.target());
+        if (!shared_vertex) add(end, i, j);
+      }
+    }
+  });
+  std::vector<Crossing> crossings;
+  *total = 0;
+  for (const auto& [x, through] : at) {
+    // Passes of the curve through x: a pass through a vertex consists of the two segments meeting
+    // there and is named by the segment ending at the vertex.
+    std::map<int, bool> passes;  // name -> passes through a vertex
+    for (const int k : through) {
+      const auto& s = segments[static_cast<size_t>(k)];
+      if (x == s.target()) {
+        passes[k] = true;
+      } else if (x == s.source()) {
+        const int before = k > 0 ? k - 1 : (closed ? num_segments - 1 : -1);
+        passes[before >= 0 ? before : k] = true;
+      } else {
+        passes.emplace(k, false);
+      }
+    }
+    if (passes.size() < 2) continue;
+    const Eigen::Vector2d point(CGAL::to_double(x.x()), CGAL::to_double(x.y()));
+    for (auto a = passes.begin(); a != passes.end(); ++a) {
+      for (auto b = std::next(a); b != passes.end(); ++b) {
+        ++*total;
+        if (crossings.size() >= kMaxReportedCrossings) continue;
+        crossings.push_back({point, a->first, b->first, a->second || b->second});
+      }
+    }
+  }
+  std::sort(crossings.begin(), crossings.end(), [](const Crossing& a, const Crossing& b) {
+    return std::tie(a.segment_i, a.segment_j) < std::tie(b.segment_i, b.segment_j);
+  });
+  return crossings;
+}
+
+bool AllCollinear(const Eigen::Matrix2Xd& p) {
+  const Epick::Point_2 a(p(0, 0), p(1, 0));
+  Eigen::Index far = 0;
+  (p.colwise() - p.col(0)).colwise().squaredNorm().maxCoeff(&far);
+  const Epick::Point_2 b(p(0, far), p(1, far));
+  if (a == b) return true;
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    if (!CGAL::collinear(a, b, Epick::Point_2(p(0, i), p(1, i)))) return false;
+  }
+  return true;
+}
+
+// Sharp corners: turning angle between chords over +-2 samples of the curve resampled at 1/200 of
+// its perimeter, so that pixel staircases and jitter do not count.
+void WarnCorners(const Eigen::Matrix2Xd& closed, const AdmissibilityOptions& options,
+                 std::vector<std::string>* warnings) {
+  constexpr int kSamples = 200, kHalf = 2;
+  const Eigen::Matrix2Xd c = ResampleByArcLength(closed, kSamples);
+  std::vector<double> turning(kSamples, 0.0);
+  auto at = [&](int i) { return c.col(((i % kSamples) + kSamples) % kSamples); };
+  for (int i = 0; i < kSamples; ++i) {
+    const Eigen::Vector2d u = at(i) - at(i - kHalf), w = at(i + kHalf) - at(i);
+    turning[static_cast<size_t>(i)] =
+        std::abs(std::atan2(u.x() * w.y() - u.y() * w.x(), u.dot(w))) * 180.0 / kPi;
+  }
+  std::vector<int> corners;
+  for (int i = 0; i < kSamples; ++i) {
+    const double t = turning[static_cast<size_t>(i)];
+    if (!(t > options.corner_angle_deg)) continue;
+    bool peak = true;  // keep one sample per corner: the local maximum (first of equal ones)
+    for (int d = -kHalf; d <= kHalf && peak; ++d) {
+      if (d == 0) continue;
+      const double o = turning[static_cast<size_t>(((i + d) % kSamples + kSamples) % kSamples)];
+      peak = d < 0 ? t > o : t >= o;
+    }
+    if (peak) corners.push_back(i);
+  }
+  if (corners.empty()) return;
+  std::string where;
+  for (size_t k = 0; k < corners.size() && k < 5; ++k) {
+    where += (k ? ", " : "") + Pt(at(corners[k]));
+  }
+  if (corners.size() > 5) where += ", ...";
+  warnings->push_back(std::to_string(corners.size()) + " sharp corner" +
+                      (corners.size() == 1 ? "" : "s") + " (turning more than " +
+                      Num(options.corner_angle_deg) + " degrees) near " + where +
+                      ": not smooth, the fit approximates them");
+}
+
+// Narrow necks: two points of the curve closer than neck_fraction of its size while more than
+// three times that apart along the curve.
+void WarnNecks(const Eigen::Matrix2Xd& closed, const AdmissibilityOptions& options,
+               std::vector<std::string>* warnings) {
+  if (!(options.neck_fraction > 0.0)) return;
+  const double size = Diagonal(closed);
+  const double radius = options.neck_fraction * size;
+  const double perimeter = Perimeter(closed);
+  const int n = static_cast<int>(std::clamp(std::ceil(2.0 * perimeter / radius), 64.0, 20000.0));
+  const double spacing = perimeter / n;
+  const Eigen::Matrix2Xd c = ResampleByArcLength(closed, n);
+
+  using Point = Epick::Point_2;
+  using Map = CGAL::Pointer_property_map<Point>::const_type;
+  using Traits = CGAL::Search_traits_adapter<std::size_t, Map, CGAL::Search_traits_2<Epick>>;
+  using Tree = CGAL::Kd_tree<Traits>;
+  std::vector<Point> pts;
+  pts.reserve(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) pts.emplace_back(c(0, i), c(1, i));
+  const std::vector<Point>& stored = pts;
+  const Map map = CGAL::make_property_map(stored);
+  Tree tree(boost::counting_iterator<std::size_t>(0),
+            boost::counting_iterator<std::size_t>(pts.size()), Tree::Splitter(), Traits(map));
+  double best = radius;
+  int best_i = -1, best_j = -1;
+  std::vector<std::size_t> found;
+  for (int i = 0; i < n; ++i) {
+    found.clear();
+    tree.search(std::back_inserter(found),
+                CGAL::Fuzzy_sphere<Traits>(static_cast<std::size_t>(i), radius, 0.0, Traits(map)));
+    for (const std::size_t js : found) {
+      const int j = static_cast<int>(js);
+      if (j <= i) continue;
+      const int steps = std::min(j - i, n - (j - i));
+      if (steps * spacing <= 3.0 * radius) continue;  // neighbours along the curve
+      const double d = (c.col(i) - c.col(j)).norm();
+      if (d < best) {
+        best = d;
+        best_i = i;
+        best_j = j;
+      }
+    }
+  }
+  if (best_i < 0) return;
+  warnings->push_back("narrow neck: the curve comes within " + Num(best) + " (" +
+                      Percent(best / size) + " of its size) of itself between " +
+                      Pt(c.col(best_i)) + " and " + Pt(c.col(best_j)) + ": hard to fit");
+}
+
+}  // namespace
+
+bool AdmissibilityOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(max_gap_fraction >= 0.0 && max_gap_fraction < 1.0)) {
+    return fail("max_gap_fraction must be in [0, 1), got " + Num(max_gap_fraction));
+  }
+  if (!(corner_angle_deg > 0.0 && corner_angle_deg <= 180.0)) {
+    return fail("corner_angle_deg must be in (0, 180], got " + Num(corner_angle_deg));
+  }
+  if (!(neck_fraction >= 0.0 && neck_fraction < 0.5)) {
+    return fail("neck_fraction must be in [0, 0.5), got " + Num(neck_fraction));
+  }
+  if (min_points < 3) return fail("min_points must be at least 3, got " + std::to_string(min_points));
+  if (!(min_area_ratio >= 0.0 && min_area_ratio < 1.0)) {
+    return fail("min_area_ratio must be in [0, 1), got " + Num(min_area_ratio));
+  }
+  return true;
+}
+
+AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
+                                       const AdmissibilityOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("AdmissibilityOptions: " + why);
+  AdmissibilityReport report;
+  report.orientation = "ccw";
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    if (!points.col(i).allFinite()) {
+      report.errors.push_back("point " + std::to_string(i) + " is not finite");
+      return report;
+    }
+  }
+
+  // Clean-up: exact consecutive duplicates, and an exact repeat of the first point at the end.
+  std::vector<Eigen::Index> kept;
+  int duplicates = 0;
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    if (!kept.empty() && points.col(i) == points.col(kept.back())) {
+      ++duplicates;
+      continue;
+    }
+    kept.push_back(i);
+  }
+  bool explicitly_closed = false;
+  if (kept.size() > 1 && points.col(kept.back()) == points.col(kept.front())) {
+    kept.pop_back();
+    explicitly_closed = true;
+  }
+  if (duplicates > 0) {
+    report.warnings.push_back("removed " + std::to_string(duplicates) +
+                              " exact consecutive duplicate point" + (duplicates == 1 ? "" : "s"));
+  }
+  const int m = static_cast<int>(kept.size());
+  Eigen::Matrix2Xd p(2, m);
+  for (int k = 0; k < m; ++k) p.col(k) = points.col(kept[static_cast<size_t>(k)]);
+  report.points = m;
+
+  std::vector<std::pair<double, double>> sorted;
+  for (int k = 0; k < m; ++k) sorted.emplace_back(p(0, k), p(1, k));
+  std::sort(sorted.begin(), sorted.end());
+  const int distinct =
+      static_cast<int>(std::unique(sorted.begin(), sorted.end()) - sorted.begin());
+
+  report.perimeter = Perimeter(p);
+  const double signed_area = SignedArea(p);
+  report.area = std::abs(signed_area);
+  report.orientation = signed_area < 0.0 ? "cw" : "ccw";
+  if (m >= 2) {
+    report.gap = explicitly_closed ? 0.0 : (p.col(m - 1) - p.col(0)).norm();
+    report.gap_fraction = report.perimeter > 0.0 ? report.gap / report.perimeter : 0.0;
+  }
+  if (distinct < options.min_points) {
+    report.errors.push_back("degenerate: only " + std::to_string(distinct) +
+                            " distinct point" + (distinct == 1 ? "" : "s") + ", at least " +
+                            std::to_string(options.min_points) + " are needed");
+    return report;
+  }
+  if (AllCollinear(p)) {
+    report.errors.push_back("degenerate: all points are collinear, the curve encloses no area");
+    return report;
+  }
+
+  report.closed = explicitly_closed || report.gap_fraction <= options.max_gap_fraction;
+  if (!explicitly_closed) {
+    if (report.closed) {
+      report.warnings.push_back("closed the gap of " + Num(report.gap) + " (" +
+                                Percent(report.gap_fraction) +
+                                " of the perimeter) between the last point " +
+                                Pt(p.col(m - 1)) + " and the first " + Pt(p.col(0)));
+    } else {
+      report.errors.push_back("not closed: the gap between the last point " + Pt(p.col(m - 1)) +
+                              " and the first " + Pt(p.col(0)) + " is " + Num(report.gap) + ", " +
+                              Percent(report.gap_fraction) + " of the perimeter (at most " +
+                              Percent(options.max_gap_fraction) + " is closed automatically)");
+    }
+  }
+
+  // Simple: CGAL's exact predicate decides; the crossing search locates.
+  std::vector<Epick::Point_2> vertices;
+  for (int k = 0; k < m; ++k) vertices.emplace_back(p(0, k), p(1, k));
+  const bool polygon_simple =
+      CGAL::Polygon_2<Epick>(vertices.begin(), vertices.end()).is_simple();
+  size_t total = 0;
+  if (!polygon_simple || !report.closed) {
+    // Map segment names back to the caller's point indices.
+    report.crossings = FindCrossings(p, report.closed, &total);
+    for (Crossing& c : report.crossings) {
+      c.segment_i = static_cast<int>(kept[static_cast<size_t>(c.segment_i)]);
+      c.segment_j = static_cast<int>(kept[static_cast<size_t>(c.segment_j)]);
+    }
+  }
+  report.simple = report.closed ? polygon_simple && report.crossings.empty()
+                                : report.crossings.empty();
+  if (report.closed && !polygon_simple && report.crossings.empty()) {
+    report.errors.push_back("not simple: the curve intersects itself");
+  } else if (!report.crossings.empty()) {
+    const Crossing& c = report.crossings.front();
+    report.errors.push_back(
+        "not simple: " + std::to_string(total) + " self-intersection" + (total == 1 ? "" : "s") +
+        " (crossings or touchings); " + (c.touching ? "touching" : "crossing") + " at " +
+        Pt(c.point) + " between segments " + std::to_string(c.segment_i) + " and " +
+        std::to_string(c.segment_j) +
+        (total > report.crossings.size()
+             ? "; the first " + std::to_string(report.crossings.size()) + " are listed"
+             : ""));
+  }
+
+  if (report.closed && report.simple) {
+    const double ratio = 4.0 * kPi * report.area / (report.perimeter * report.perimeter);
+    if (!(ratio >= options.min_area_ratio)) {
+      report.errors.push_back("degenerate: the curve encloses almost no area (4 pi area / "
+                              "perimeter^2 = " + Num(ratio) + ", at least " +
+                              Num(options.min_area_ratio) + " is needed)");
+    }
+  }
+  report.admissible = report.errors.empty();
+  if (report.admissible) {
+    WarnCorners(p, options, &report.warnings);
+    WarnNecks(p, options, &report.warnings);
+    if (report.orientation == "cw") {
+      report.warnings.push_back("drawn clockwise: the learned system circulates clockwise");
+    }
+    report.cleaned = p;
+  }
+  return report;
+}
+
+std::string AdmissibilityReport::ToJson() const {
+  nlohmann::ordered_json j;
+  j["admissible"] = admissible;
+  j["closed"] = closed;
+  j["gap"] = gap;
+  j["gap_fraction"] = gap_fraction;
+  j["simple"] = simple;
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const Crossing& c : crossings) {
+    list.push_back({{"point", {c.point.x(), c.point.y()}},
+                    {"segments", {c.segment_i, c.segment_j}},
+                    {"touching", c.touching}});
+  }
+  j["crossings"] = list;
+  j["orientation"] = orientation;
+  j["points"] = points;
+  j["area"] = area;
+  j["perimeter"] = perimeter;
+  j["warnings"] = warnings;
+  j["errors"] = errors;
+  return j.dump(2);
+}
+
+std::string AdmissibilityReport::ToText() const {
+  std::ostringstream out;
+  out << "admissible: " << (admissible ? "yes" : "no") << "\n";
+  out << "closed:     " << (closed ? "yes" : "no");
+  if (gap > 0.0) out << " (gap " << Num(gap) << ", " << Percent(gap_fraction) << " of the perimeter)";
+  out << "\n";
+  out << "simple:     " << (simple ? "yes" : "no") << "\n";
+  for (const Crossing& c : crossings) {
+    out << "  " << (c.touching ? "touching" : "crossing") << " at " << Pt(c.point)
+        << ": segments " << c.segment_i << " and " << c.segment_j << "\n";
+  }
+  out << "orientation: " << orientation << "\n";
+  out << "points: " << points << ", area " << Num(area) << ", perimeter " << Num(perimeter) << "\n";
+  for (const std::string& w : warnings) out << "warning: " << w << "\n";
+  for (const std::string& e : errors) out << "error: " << e << "\n";
+  return out.str();
+}
+
+}  // namespace sddt

@@ -1,0 +1,62 @@
+// sddt validate SKETCH [--json] [--max-gap FRACTION]: is the sketch a simple closed curve the fit
+// can reach? Exit 0 admissible (possibly after the reported clean-up), 3 inadmissible, 1 unreadable.
+#include <iostream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/command.hpp"
+#include "sddt/admissibility.hpp"
+#include "sddt/error.hpp"
+#include "sddt/sketch.hpp"
+
+namespace sddt::cli {
+namespace {
+
+Command SetupValidate(CLI::App& app) {
+  struct Options {
+    std::string sketch;
+    bool json = false;
+    AdmissibilityOptions admissibility;
+  };
+  auto options = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "validate", "Check that a sketch (CSV x,y or JSON {\"points\": ...}) is a simple closed curve");
+  sub->add_option("SKETCH", options->sketch, "Sketch file (CSV or JSON)")->required();
+  sub->add_flag("--json", options->json, "Print the report as JSON");
+  sub->add_option("--max-gap", options->admissibility.max_gap_fraction,
+                  "Largest gap between the last and first point closed automatically, as a "
+                  "fraction of the perimeter")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.999));
+  sub->add_option("--corner-angle", options->admissibility.corner_angle_deg,
+                  "Turning angle (degrees) above which a corner is reported as sharp")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-9, 180.0));
+  sub->add_option("--neck", options->admissibility.neck_fraction,
+                  "Report a narrow neck where the curve comes within this fraction of its size "
+                  "of itself")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.49));
+  sub->footer(
+      "Exit status: 0 admissible (possibly after the reported clean-up), 3 inadmissible, "
+      "1 unreadable file.");
+  return {sub, [options]() {
+            const Sketch sketch = ReadSketch(options->sketch);
+            AdmissibilityReport report = CheckAdmissibility(sketch.points, options->admissibility);
+            report.warnings.insert(report.warnings.begin(), sketch.notes.begin(),
+                                   sketch.notes.end());
+            if (options->json) {
+              nlohmann::ordered_json j = nlohmann::ordered_json::parse(report.ToJson());
+              j["source"] = sketch.source;
+              std::cout << j.dump(2) << "\n";
+            } else {
+              std::cout << sketch.source << "\n" << report.ToText();
+            }
+            return report.admissible ? kExitOk : kExitInadmissible;
+          }};
+}
+
+}  // namespace
+SDDT_REGISTER_COMMAND(validate, SetupValidate);
+}  // namespace sddt::cli
