@@ -57,9 +57,10 @@ std::string Extension(const std::string& name) {
 json ParseJson(const std::string& text, const std::string& name) {
   try {
     return json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error (syntax, with line and column) or out_of_range (a number like 1e999).
     std::string message = e.what();
-    // Drop nlohmann's "[json.exception.parse_error.101] " prefix; keep "parse error at line..".
+    // Drop nlohmann's "[json.exception.parse_error.101] " prefix.
     const auto bracket = message.find("] ");
     if (message.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {
       message = message.substr(bracket + 2);

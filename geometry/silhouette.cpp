@@ -1,0 +1,238 @@
+// Silhouette extraction with OpenCV: mask (alpha or luminance threshold), morphology,
+// cv::findContours, the largest outer boundary, y flipped, ccw. See include/sddt/silhouette.hpp.
+#include "sddt/silhouette.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "sddt/error.hpp"
+
+namespace sddt {
+namespace {
+
+double SignedAreaOf(const Eigen::Matrix2Xd& p) {
+  double twice = 0;
+  const Eigen::Index n = p.cols();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Index j = (i + 1) % n;
+    twice += p(0, i) * p(1, j) - p(0, j) * p(1, i);
+  }
+  return 0.5 * twice;
+}
+
+cv::Mat ReadImage(const std::string& path) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error))
+    throw InputError(path + ": no such image file");
+  cv::Mat image;
+  try {
+    image = cv::imread(path, cv::IMREAD_UNCHANGED);
+    if (image.empty()) {
+      // OpenCV 4.6's imread has no GIF decoder; its video reader (FFmpeg) has one.
+      cv::VideoCapture capture(path);
+      if (capture.isOpened()) capture.read(image);
+    }
+  } catch (const cv::Exception& e) {
+    throw InputError(path + ": cannot decode the image: " + e.err);
+  }
+  if (image.empty()) {
+    throw InputError(path + ": cannot read the image (expected PNG, JPG, BMP, GIF, TIFF, ...)");
+  }
+  // 8 bits per channel from here on.
+  if (image.depth() == CV_16U) {
+    image.convertTo(image, CV_8U, 1.0 / 257.0);
+  } else if (image.depth() == CV_32F || image.depth() == CV_64F) {
+    image.convertTo(image, CV_8U, 255.0);
+  } else if (image.depth() != CV_8U) {
+    image.convertTo(image, CV_8U);
+  }
+  return image;
+}
+
+cv::Mat Element(int radius) {
+  return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
+}
+
+// Circular Gaussian smoothing of a closed polyline; sigma in pixels of arc length.
+Eigen::Matrix2Xd SmoothClosed(const Eigen::Matrix2Xd& p, double sigma) {
+  const Eigen::Index n = p.cols();
+  double perimeter = 0;
+  for (Eigen::Index i = 0; i < n; ++i) perimeter += (p.col((i + 1) % n) - p.col(i)).norm();
+  const double sigma_samples = sigma * n / std::max(perimeter, 1e-12);
+  const Eigen::Index half =
+      std::min<Eigen::Index>(n / 2, static_cast<Eigen::Index>(std::ceil(3 * sigma_samples)));
+  if (half < 1) return p;
+  std::vector<double> weights(2 * half + 1);
+  double total = 0;
+  for (Eigen::Index k = -half; k <= half; ++k) {
+    weights[k + half] = std::exp(-0.5 * (k * k) / (sigma_samples * sigma_samples));
+    total += weights[k + half];
+  }
+  Eigen::Matrix2Xd out = Eigen::Matrix2Xd::Zero(2, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index k = -half; k <= half; ++k) {
+      out.col(i) += weights[k + half] / total * p.col(((i + k) % n + n) % n);
+    }
+  }
+  return out;
+}
+
+std::string Areas(const std::vector<double>& areas) {
+  std::ostringstream out;
+  const std::size_t shown = std::min<std::size_t>(areas.size(), 10);
+  for (std::size_t i = 0; i < shown; ++i) out << (i ? ", " : "") << areas[i];
+  if (areas.size() > shown) out << ", ... (" << areas.size() << " shapes)";
+  return out.str();
+}
+
+}  // namespace
+
+bool SilhouetteOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& message) {
+    if (why != nullptr) *why = message;
+    return false;
+  };
+  if (threshold && (*threshold < 0 || *threshold > 255)) return fail("threshold must be in 0..255");
+  if (!(smooth_sigma >= 0) || !std::isfinite(smooth_sigma))
+    return fail("smooth sigma must be >= 0");
+  if (close_radius < 0 || close_radius > 1000) return fail("close radius must be in 0..1000 px");
+  if (open_radius < 0 || open_radius > 1000) return fail("open radius must be in 0..1000 px");
+  if (!(comparable_fraction > 0 && comparable_fraction <= 1)) {
+    return fail("comparable_fraction must be in (0, 1]");
+  }
+  return true;
+}
+
+Outline ExtractSilhouette(const std::string& image_path, const SilhouetteOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("extract options: " + why);
+  const cv::Mat image = ReadImage(image_path);
+  Outline outline;
+  outline.width = image.cols;
+  outline.height = image.rows;
+
+  // The channel that decides what is shape.
+  cv::Mat values;
+  bool alpha = false;
+  const int channels = image.channels();
+  if (channels == 4 || channels == 2) {
+    cv::extractChannel(image, values, channels - 1);
+    double low = 0, high = 0;
+    cv::minMaxLoc(values, &low, &high);
+    alpha = options.use_alpha || low < high;
+  } else if (options.use_alpha) {
+    throw InputError(image_path + ": --alpha: the image has no alpha channel");
+  }
+  if (!alpha) {
+    if (channels == 1) {
+      values = image;
+    } else if (channels == 2) {
+      cv::extractChannel(image, values, 0);
+    } else {
+      cv::cvtColor(image, values, channels == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+    }
+  }
+  outline.mask_source = alpha ? "alpha" : "luminance";
+  double low = 0, high = 0;
+  cv::minMaxLoc(values, &low, &high);
+  if (low == high && !options.threshold) {
+    throw InputError(image_path + ": no shape found: the image is uniform (" + outline.mask_source +
+                     " " + std::to_string(static_cast<int>(low)) + ")");
+  }
+  int threshold = 127;
+  if (options.threshold) {
+    threshold = *options.threshold;
+  } else if (!alpha) {
+    cv::Mat unused;
+    threshold = static_cast<int>(
+        cv::threshold(values, unused, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU));
+  }
+  outline.threshold = threshold;
+  // Shape is 255. Luminance: dark shape (<= T) unless inverted; alpha: opaque (> T) unless
+  // inverted.
+  cv::Mat mask;
+  const bool shape_above = alpha != options.invert;
+  cv::threshold(values, mask, threshold, 255,
+                shape_above ? cv::THRESH_BINARY : cv::THRESH_BINARY_INV);
+  if (options.close_radius > 0)
+    cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, Element(options.close_radius));
+  if (options.open_radius > 0)
+    cv::morphologyEx(mask, mask, cv::MORPH_OPEN, Element(options.open_radius));
+
+  // A background frame so shapes touching the border still get closed boundaries.
+  cv::Mat padded;
+  cv::copyMakeBorder(mask, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  std::vector<std::vector<cv::Point>> contours;
+  std::vector<cv::Vec4i> hierarchy;
+  cv::findContours(padded, contours, hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE,
+                   cv::Point(-1, -1));
+
+  const std::string how = outline.mask_source + " " + (shape_above ? "> " : "<= ") +
+                          std::to_string(threshold) + (options.threshold || alpha ? "" : " (Otsu)");
+  int best = -1;
+  std::vector<double> areas;
+  for (int i = 0; i < static_cast<int>(contours.size()); ++i) {
+    if (hierarchy[i][3] != -1) continue;  // a hole
+    const double area = cv::contourArea(contours[i]);
+    areas.push_back(area);
+    if (best < 0 || area > cv::contourArea(contours[best])) best = i;
+  }
+  std::sort(areas.rbegin(), areas.rend());
+  outline.shape_areas = areas;
+  if (best < 0) {
+    throw InputError(image_path + ": no shape found (shape is " + how +
+                     "); try --invert, --threshold or --alpha");
+  }
+  if (!(areas[0] > 0)) {
+    throw InputError(image_path + ": no shape with an area found (only lines or dots; shape is " +
+                     how + ")");
+  }
+  const cv::Rect box = cv::boundingRect(contours[best]);
+  if (box.x == 0 && box.y == 0 && box.width == image.cols && box.height == image.rows &&
+      areas[0] > 0.9 * (image.cols - 1.0) * (image.rows - 1.0)) {
+    throw InputError(image_path + ": the shape fills the whole image (shape is " + how +
+                     "): is it a light shape on dark ground? Try --invert or --threshold");
+  }
+  if (areas.size() > 1 && areas[1] > options.comparable_fraction * areas[0] &&
+      !options.accept_largest) {
+    throw InputError(image_path + ": " + std::to_string(areas.size()) +
+                     " shapes of comparable size (areas " + Areas(areas) +
+                     " px^2); crop or clean the image, or pass --largest to take the largest");
+  }
+  for (int child = hierarchy[best][2]; child >= 0; child = hierarchy[child][0]) ++outline.holes;
+
+  const std::vector<cv::Point>& contour = contours[best];
+  if (contour.size() < 3)
+    throw InputError(image_path + ": the shape's outline has fewer than 3 points");
+  Eigen::Matrix2Xd points(2, static_cast<Eigen::Index>(contour.size()));
+  for (std::size_t i = 0; i < contour.size(); ++i) {
+    // Flip y so that the sketch, plotted with y up, looks like the image.
+    points.col(static_cast<Eigen::Index>(i)) << contour[i].x, image.rows - 1.0 - contour[i].y;
+  }
+  if (SignedAreaOf(points) < 0) points = points.rowwise().reverse().eval();
+  if (options.smooth_sigma > 0) points = SmoothClosed(points, options.smooth_sigma);
+  outline.points = points;
+  outline.area = std::abs(SignedAreaOf(points));
+  return outline;
+}
+
+std::string OutlineToCsv(const Outline& outline) {
+  std::string out = "x,y\n";
+  char line[96];
+  for (Eigen::Index i = 0; i < outline.points.cols(); ++i) {
+    std::snprintf(line, sizeof line, "%.17g,%.17g\n", outline.points(0, i), outline.points(1, i));
+    out += line;
+  }
+  return out;
+}
+
+}  // namespace sddt
