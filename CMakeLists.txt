@@ -61,6 +61,9 @@ endif()
 if(SDDT_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+if(SDDT_FUZZ)  # libFuzzer targets, clang only: tests/fuzz/README.md
+  add_subdirectory(tests/fuzz)
+endif()
 
 # Install rules and an exported package: find_package(sddt) then link sddt::sddt.
 include(GNUInstallDirs)
