@@ -131,14 +131,19 @@ std::vector<Crossing> FindCrossings(const Eigen::Matrix2Xd& p, bool closed, size
   return crossings;
 }
 
+// Collinear up to round-off: every point within 1e-10 of the extent from the line through the
+// two points farthest apart (a relative test, so the verdict does not depend on scale or offset).
 bool AllCollinear(const Eigen::Matrix2Xd& p) {
-  const Epick::Point_2 a(p(0, 0), p(1, 0));
   Eigen::Index far = 0;
   (p.colwise() - p.col(0)).colwise().squaredNorm().maxCoeff(&far);
-  const Epick::Point_2 b(p(0, far), p(1, far));
-  if (a == b) return true;
+  Eigen::Index other = 0;
+  (p.colwise() - p.col(far)).colwise().squaredNorm().maxCoeff(&other);
+  const Eigen::Vector2d a = p.col(far), d = p.col(other) - a;
+  const double length = d.norm();
+  if (!(length > 0.0)) return true;
   for (Eigen::Index i = 0; i < p.cols(); ++i) {
-    if (!CGAL::collinear(a, b, Epick::Point_2(p(0, i), p(1, i)))) return false;
+    const Eigen::Vector2d r = p.col(i) - a;
+    if (std::abs(d.x() * r.y() - d.y() * r.x()) / length > 1e-10 * length) return false;
   }
   return true;
 }
@@ -245,7 +250,8 @@ bool AdmissibilityOptions::IsValid(std::string* why) const {
   if (!(neck_fraction >= 0.0 && neck_fraction < 0.5)) {
     return fail("neck_fraction must be in [0, 0.5), got " + Num(neck_fraction));
   }
-  if (min_points < 3) return fail("min_points must be at least 3, got " + std::to_string(min_points));
+  if (min_points < 3)
+    return fail("min_points must be at least 3, got " + std::to_string(min_points));
   if (!(min_area_ratio >= 0.0 && min_area_ratio < 1.0)) {
     return fail("min_area_ratio must be in [0, 1), got " + Num(min_area_ratio));
   }
@@ -292,20 +298,19 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
   std::vector<std::pair<double, double>> sorted;
   for (int k = 0; k < m; ++k) sorted.emplace_back(p(0, k), p(1, k));
   std::sort(sorted.begin(), sorted.end());
-  const int distinct =
-      static_cast<int>(std::unique(sorted.begin(), sorted.end()) - sorted.begin());
+  const int distinct = static_cast<int>(std::unique(sorted.begin(), sorted.end()) - sorted.begin());
 
   report.perimeter = Perimeter(p);
   const double signed_area = SignedArea(p);
   report.area = std::abs(signed_area);
-  report.orientation = signed_area < 0.0 ? "cw" : "ccw";
+  report.orientation = Orientation(p);
   if (m >= 2) {
     report.gap = explicitly_closed ? 0.0 : (p.col(m - 1) - p.col(0)).norm();
     report.gap_fraction = report.perimeter > 0.0 ? report.gap / report.perimeter : 0.0;
   }
   if (distinct < options.min_points) {
-    report.errors.push_back("degenerate: only " + std::to_string(distinct) +
-                            " distinct point" + (distinct == 1 ? "" : "s") + ", at least " +
+    report.errors.push_back("degenerate: only " + std::to_string(distinct) + " distinct point" +
+                            (distinct == 1 ? "" : "s") + ", at least " +
                             std::to_string(options.min_points) + " are needed");
     return report;
   }
@@ -319,8 +324,8 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
     if (report.closed) {
       report.warnings.push_back("closed the gap of " + Num(report.gap) + " (" +
                                 Percent(report.gap_fraction) +
-                                " of the perimeter) between the last point " +
-                                Pt(p.col(m - 1)) + " and the first " + Pt(p.col(0)));
+                                " of the perimeter) between the last point " + Pt(p.col(m - 1)) +
+                                " and the first " + Pt(p.col(0)));
     } else {
       report.errors.push_back("not closed: the gap between the last point " + Pt(p.col(m - 1)) +
                               " and the first " + Pt(p.col(0)) + " is " + Num(report.gap) + ", " +
@@ -332,8 +337,7 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
   // Simple: CGAL's exact predicate decides; the crossing search locates.
   std::vector<Epick::Point_2> vertices;
   for (int k = 0; k < m; ++k) vertices.emplace_back(p(0, k), p(1, k));
-  const bool polygon_simple =
-      CGAL::Polygon_2<Epick>(vertices.begin(), vertices.end()).is_simple();
+  const bool polygon_simple = CGAL::Polygon_2<Epick>(vertices.begin(), vertices.end()).is_simple();
   size_t total = 0;
   if (!polygon_simple || !report.closed) {
     // Map segment names back to the caller's point indices.
@@ -343,8 +347,8 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
       c.segment_j = static_cast<int>(kept[static_cast<size_t>(c.segment_j)]);
     }
   }
-  report.simple = report.closed ? polygon_simple && report.crossings.empty()
-                                : report.crossings.empty();
+  report.simple =
+      report.closed ? polygon_simple && report.crossings.empty() : report.crossings.empty();
   if (report.closed && !polygon_simple && report.crossings.empty()) {
     report.errors.push_back("not simple: the curve intersects itself");
   } else if (!report.crossings.empty()) {
@@ -362,9 +366,10 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
   if (report.closed && report.simple) {
     const double ratio = 4.0 * kPi * report.area / (report.perimeter * report.perimeter);
     if (!(ratio >= options.min_area_ratio)) {
-      report.errors.push_back("degenerate: the curve encloses almost no area (4 pi area / "
-                              "perimeter^2 = " + Num(ratio) + ", at least " +
-                              Num(options.min_area_ratio) + " is needed)");
+      report.errors.push_back(
+          "degenerate: the curve encloses almost no area (4 pi area / "
+          "perimeter^2 = " +
+          Num(ratio) + ", at least " + Num(options.min_area_ratio) + " is needed)");
     }
   }
   report.admissible = report.errors.empty();
@@ -406,12 +411,13 @@ std::string AdmissibilityReport::ToText() const {
   std::ostringstream out;
   out << "admissible: " << (admissible ? "yes" : "no") << "\n";
   out << "closed:     " << (closed ? "yes" : "no");
-  if (gap > 0.0) out << " (gap " << Num(gap) << ", " << Percent(gap_fraction) << " of the perimeter)";
+  if (gap > 0.0)
+    out << " (gap " << Num(gap) << ", " << Percent(gap_fraction) << " of the perimeter)";
   out << "\n";
   out << "simple:     " << (simple ? "yes" : "no") << "\n";
   for (const Crossing& c : crossings) {
-    out << "  " << (c.touching ? "touching" : "crossing") << " at " << Pt(c.point)
-        << ": segments " << c.segment_i << " and " << c.segment_j << "\n";
+    out << "  " << (c.touching ? "touching" : "crossing") << " at " << Pt(c.point) << ": segments "
+        << c.segment_i << " and " << c.segment_j << "\n";
   }
   out << "orientation: " << orientation << "\n";
   out << "points: " << points << ", area " << Num(area) << ", perimeter " << Num(perimeter) << "\n";

@@ -34,7 +34,8 @@ using AabbTree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
 using Point2 = K::Point_2;
 using PointMap = CGAL::Pointer_property_map<Point2>::const_type;
 using KdTraits = CGAL::Search_traits_adapter<std::size_t, PointMap, CGAL::Search_traits_2<K>>;
-using KdDistance = CGAL::Distance_adapter<std::size_t, PointMap, CGAL::Euclidean_distance<CGAL::Search_traits_2<K>>>;
+using KdDistance = CGAL::Distance_adapter<std::size_t, PointMap,
+                                          CGAL::Euclidean_distance<CGAL::Search_traits_2<K>>>;
 using KNeighbor = CGAL::Orthogonal_k_neighbor_search<KdTraits, KdDistance>;
 using KdTree = KNeighbor::Tree;
 
@@ -121,9 +122,9 @@ double PolylineDistance::Distance(const Eigen::Vector2d& q, Eigen::Vector2d* clo
   return (q - c).norm();
 }
 
-void PolylineDistance::Query(const Eigen::Ref<const Eigen::Matrix2Xd>& q,
-                             Eigen::VectorXd* distance, Eigen::Matrix2Xd* closest,
-                             Eigen::Matrix2Xd* gradient, Eigen::VectorXi* segment) const {
+void PolylineDistance::Query(const Eigen::Ref<const Eigen::Matrix2Xd>& q, Eigen::VectorXd* distance,
+                             Eigen::Matrix2Xd* closest, Eigen::Matrix2Xd* gradient,
+                             Eigen::VectorXi* segment) const {
   const Eigen::Index m = q.cols();
   if (distance) distance->resize(m);
   if (closest) closest->resize(2, m);
@@ -136,7 +137,8 @@ void PolylineDistance::Query(const Eigen::Ref<const Eigen::Matrix2Xd>& q,
     const double d = Distance(p, &c, &id);
     if (distance) (*distance)(k) = d;
     if (closest) closest->col(k) = c;
-    if (gradient) gradient->col(k) = d > 0.0 ? Eigen::Vector2d((p - c) / d) : Eigen::Vector2d::Zero();
+    if (gradient)
+      gradient->col(k) = d > 0.0 ? Eigen::Vector2d((p - c) / d) : Eigen::Vector2d::Zero();
     if (segment) (*segment)(k) = id;
   }
 }
@@ -150,8 +152,7 @@ struct PointSetNearest::Impl {
   std::unique_ptr<KdTree> tree;
 };
 
-PointSetNearest::PointSetNearest(const Eigen::Matrix2Xd& points)
-    : impl_(std::make_unique<Impl>()) {
+PointSetNearest::PointSetNearest(const Eigen::Matrix2Xd& points) : impl_(std::make_unique<Impl>()) {
   if (points.cols() < 1) throw InputError("PointSetNearest: the point set is empty");
   RequireFinite(points, "PointSetNearest");
   impl_->points = points;
@@ -161,10 +162,10 @@ PointSetNearest::PointSetNearest(const Eigen::Matrix2Xd& points)
   }
   const std::vector<Point2>& stored = impl_->cgal_points;
   impl_->map = CGAL::make_property_map(stored);
-  impl_->tree = std::make_unique<KdTree>(
-      boost::counting_iterator<std::size_t>(0),
-      boost::counting_iterator<std::size_t>(impl_->cgal_points.size()), KdTree::Splitter(),
-      KdTraits(impl_->map));
+  impl_->tree =
+      std::make_unique<KdTree>(boost::counting_iterator<std::size_t>(0),
+                               boost::counting_iterator<std::size_t>(impl_->cgal_points.size()),
+                               KdTree::Splitter(), KdTraits(impl_->map));
   impl_->tree->build();  // no lazy build inside the const queries
 }
 
@@ -348,7 +349,8 @@ HausdorffResult HausdorffPolylines(const Eigen::Matrix2Xd& a_closed,
                      std::to_string(tolerance));
   }
   const PolylineDistance to_a(a_closed), to_b(b_closed);
-  return Combine(SupToPolyline(a_closed, to_b, tolerance), SupToPolyline(b_closed, to_a, tolerance));
+  return Combine(SupToPolyline(a_closed, to_b, tolerance),
+                 SupToPolyline(b_closed, to_a, tolerance));
 }
 
 }  // namespace sddt

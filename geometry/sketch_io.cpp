@@ -91,7 +91,8 @@ Sketch Finish(const std::vector<Eigen::Vector2d>& points, const std::vector<int>
     sketch.lines.push_back(lines[i]);
   }
   sketch.points.resize(2, static_cast<Eigen::Index>(kept.size()));
-  for (size_t i = 0; i < kept.size(); ++i) sketch.points.col(static_cast<Eigen::Index>(i)) = kept[i];
+  for (size_t i = 0; i < kept.size(); ++i)
+    sketch.points.col(static_cast<Eigen::Index>(i)) = kept[i];
   if (!dropped.empty()) {
     std::string list;
     for (size_t i = 0; i < dropped.size() && i < 10; ++i) {
@@ -99,9 +100,8 @@ Sketch Finish(const std::vector<Eigen::Vector2d>& points, const std::vector<int>
     }
     if (dropped.size() > 10) list += ", ...";
     sketch.notes.push_back("removed " + std::to_string(dropped.size()) +
-                           " exact consecutive duplicate point" +
-                           (dropped.size() == 1 ? "" : "s") + " (line" +
-                           (dropped.size() == 1 ? " " : "s ") + list + ")");
+                           " exact consecutive duplicate point" + (dropped.size() == 1 ? "" : "s") +
+                           " (line" + (dropped.size() == 1 ? " " : "s ") + list + ")");
   }
   return sketch;
 }
@@ -195,16 +195,16 @@ class SketchSax {
       row_line_ = CurrentLine();
       return true;
     }
-    Fail(source_, CurrentLine(), "point " + std::to_string(points_.size()) +
-                                     ": expected a number, found a nested array");
+    Fail(source_, CurrentLine(),
+         "point " + std::to_string(points_.size()) + ": expected a number, found a nested array");
   }
   bool end_array() {
     if (skip_ > 0) return --skip_, true;
     if (depth_ == 3) {
       if (row_.size() != 2) {
-        Fail(source_, row_line_, "point " + std::to_string(points_.size()) + ": expected [x, y], found " +
-                                     std::to_string(row_.size()) + " number" +
-                                     (row_.size() == 1 ? "" : "s"));
+        Fail(source_, row_line_,
+             "point " + std::to_string(points_.size()) + ": expected [x, y], found " +
+                 std::to_string(row_.size()) + " number" + (row_.size() == 1 ? "" : "s"));
       }
       points_.emplace_back(row_[0], row_[1]);
       lines_.push_back(row_line_);
@@ -218,23 +218,31 @@ class SketchSax {
     }
     return true;
   }
-  bool parse_error(std::size_t position, const std::string& last_token,
-                   const nlohmann::detail::exception& e) {
+  bool parse_error(std::size_t position, const std::string&, const nlohmann::detail::exception& e) {
     std::string what = e.what();
-    std::string lowered = last_token;
-    for (char& c : lowered) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    const bool nan_or_inf = lowered.find("nan") != std::string::npos ||
-                            lowered.find("inf") != std::string::npos;
     // Drop nlohmann's "[json.exception.parse_error.101] parse error at line 1, column 2: " prefix;
     // we give our own line.
-    const auto colon = what.find(": ", what.find("parse error"));
-    if (colon != std::string::npos) what = what.substr(colon + 2);
+    if (!what.empty() && what[0] == '[') {
+      const auto close = what.find("] ");
+      if (close != std::string::npos) what = what.substr(close + 2);
+    }
+    if (what.rfind("parse error", 0) == 0) {
+      const auto colon = what.find(": ");
+      if (colon != std::string::npos) what = what.substr(colon + 2);
+    }
+    // NaN and Infinity are not JSON; say so when the lexer stopped on one.
+    const std::size_t from = position >= 3 ? position - 3 : 0;
+    std::string around = text_.substr(std::min(from, text_.size()), 6);
+    for (char& c : around) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    const bool nan_or_inf =
+        around.find("nan") != std::string::npos || around.find("inf") != std::string::npos;
     Fail(source_, LineAt(position == 0 ? 0 : position - 1),
          "invalid JSON: " + what + (nan_or_inf ? " (NaN and Inf are not allowed)" : ""));
   }
 
   void Check() const {
-    if (!saw_points_) Fail(source_, 1, "expected a JSON object with a \"points\" array [[x, y], ...]");
+    if (!saw_points_)
+      Fail(source_, 1, "expected a JSON object with a \"points\" array [[x, y], ...]");
     if (points_.empty()) Fail(source_, 1, "\"points\" is empty: expected [[x, y], ...]");
   }
   const std::vector<Eigen::Vector2d>& points() const { return points_; }
@@ -243,7 +251,8 @@ class SketchSax {
  private:
   int LineAt(std::size_t offset) const {
     offset = std::min(offset, text_.size());
-    return 1 + static_cast<int>(std::count(text_.begin(), text_.begin() + static_cast<std::ptrdiff_t>(offset), '\n'));
+    return 1 + static_cast<int>(std::count(
+                   text_.begin(), text_.begin() + static_cast<std::ptrdiff_t>(offset), '\n'));
   }
   // Line of the token just read: for numbers and literals the lexer has read one character past
   // the token, so step back over it unless it still belongs to the token (end of input).
@@ -256,8 +265,8 @@ class SketchSax {
     if (*last_read_ == nullptr) return 1;
     std::size_t offset = static_cast<std::size_t>(*last_read_ - text_.data());
     const char c = offset < text_.size() ? text_[offset] : ' ';
-    const bool part_of_token = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '+' ||
-                               c == '-' || c == '"';
+    const bool part_of_token =
+        std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '+' || c == '-' || c == '"';
     if (!part_of_token && offset > 0) --offset;
     return LineAt(offset);
   }
@@ -279,8 +288,8 @@ class SketchSax {
     if (depth_ == 1 && !in_points_value_) return true;
     if (depth_ != 3) Fail(source_, TokenLine(), ExpectedHere("a number"));
     if (!std::isfinite(v)) {
-      Fail(source_, TokenLine(), "point " + std::to_string(points_.size()) +
-                                     ": coordinate is not finite (out of range)");
+      Fail(source_, TokenLine(),
+           "point " + std::to_string(points_.size()) + ": coordinate is not finite (out of range)");
     }
     row_.push_back(v);
     return true;
@@ -335,8 +344,8 @@ Sketch ParseCsv(const std::string& text, const std::string& source) {
     }
     header_allowed = false;
     if (tokens.size() != 2) {
-      Fail(source, line, "expected 2 columns x,y, found " + std::to_string(tokens.size()) +
-                             " in " + Quote(row));
+      Fail(source, line,
+           "expected 2 columns x,y, found " + std::to_string(tokens.size()) + " in " + Quote(row));
     }
     for (size_t i = 0; i < 2; ++i) {
       const std::string column = i == 0 ? "x" : "y";
@@ -346,11 +355,12 @@ Sketch ParseCsv(const std::string& text, const std::string& source) {
         case Parsed::kNotNumber:
           Fail(source, line, "column " + column + ": " + Quote(tokens[i]) + " is not a number");
         case Parsed::kNotFinite:
-          Fail(source, line, "column " + column + ": " + Quote(tokens[i]) +
-                                 " is not finite (NaN and Inf are not allowed)");
+          Fail(source, line,
+               "column " + column + ": " + Quote(tokens[i]) +
+                   " is not finite (NaN and Inf are not allowed)");
         case Parsed::kOutOfRange:
-          Fail(source, line, "column " + column + ": " + Quote(tokens[i]) +
-                                 " is out of the range of a double");
+          Fail(source, line,
+               "column " + column + ": " + Quote(tokens[i]) + " is out of the range of a double");
       }
     }
     points.emplace_back(values[0], values[1]);
@@ -394,7 +404,8 @@ Sketch ReadSketch(const std::string& path) {
   if (!in) throw InputError(path + ": cannot open sketch file: " + std::strerror(errno));
   const std::string text = StripBom(ReadAll(in));
   if (in.bad()) throw InputError(path + ": read error");
-  if (Trim(text).empty()) Fail(path, 1, "empty file: expected rows of x,y or {\"points\": [[x, y], ...]}");
+  if (Trim(text).empty())
+    Fail(path, 1, "empty file: expected rows of x,y or {\"points\": [[x, y], ...]}");
   return LooksLikeJson(text) ? ParseJson(text, path) : ParseCsv(text, path);
 }
 

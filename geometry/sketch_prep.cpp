@@ -45,7 +45,10 @@ double SignedArea(const Eigen::Matrix2Xd& closed) {
 }
 
 std::string Orientation(const Eigen::Matrix2Xd& closed) {
-  return SignedArea(closed) < 0.0 ? "cw" : "ccw";
+  // A (relatively) zero area, e.g. a figure-eight, has no direction: call it ccw rather than let
+  // round-off decide.
+  const double perimeter = Perimeter(closed);
+  return SignedArea(closed) < -1e-12 * perimeter * perimeter ? "cw" : "ccw";
 }
 
 Eigen::Vector2d Centroid(const Eigen::Matrix2Xd& closed) {

@@ -45,8 +45,8 @@ struct AdmissibilityReport {
   double gap = 0;           // distance between the last and the first point, sketch units
   double gap_fraction = 0;  // gap / closed perimeter
   std::vector<Crossing> crossings;
-  std::string orientation;  // "ccw" or "cw"
-  int points = 0;           // points after clean-up
+  std::string orientation;         // "ccw" or "cw"
+  int points = 0;                  // points after clean-up
   double area = 0, perimeter = 0;  // enclosed |area| and closed perimeter, sketch units
   std::vector<std::string> warnings, errors;
   Eigen::Matrix2Xd cleaned;  // closed, duplicates removed, ready to fit; empty when inadmissible

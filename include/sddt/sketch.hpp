@@ -14,10 +14,10 @@
 namespace sddt {
 
 struct Sketch {
-  Eigen::Matrix2Xd points;          // as read, exact consecutive duplicates removed
-  std::string source;               // file name (or the name given to the stream readers)
-  std::vector<std::string> notes;   // clean-up done while reading, e.g. removed duplicates
-  std::vector<int> lines;           // 1-based source line of each point (same size as points)
+  Eigen::Matrix2Xd points;         // as read, exact consecutive duplicates removed
+  std::string source;              // file name (or the name given to the stream readers)
+  std::vector<std::string> notes;  // clean-up done while reading, e.g. removed duplicates
+  std::vector<int> lines;          // 1-based source line of each point (same size as points)
 };
 
 // Reads a sketch, choosing the format by content ('{' or '[' first: JSON, else CSV). CSV: one
@@ -35,7 +35,7 @@ void WriteSketchCsv(const Eigen::Matrix2Xd& points, const std::string& path);
 // Closed-polyline measures (the last point joins the first).
 double Perimeter(const Eigen::Matrix2Xd& closed);
 double SignedArea(const Eigen::Matrix2Xd& closed);  // > 0 counter-clockwise
-// "ccw" or "cw" from the sign of the area ("ccw" for zero area).
+// "ccw" or "cw" from the sign of the area ("ccw" when |area| <= 1e-12 perimeter^2).
 std::string Orientation(const Eigen::Matrix2Xd& closed);
 // Area-weighted centroid of the polygon; the vertex mean when the area is (relatively) zero.
 Eigen::Vector2d Centroid(const Eigen::Matrix2Xd& closed);

@@ -1,5 +1,6 @@
 // sddt validate SKETCH [--json] [--max-gap FRACTION]: is the sketch a simple closed curve the fit
-// can reach? Exit 0 admissible (possibly after the reported clean-up), 3 inadmissible, 1 unreadable.
+// can reach? Exit 0 admissible (possibly after the reported clean-up), 3 inadmissible, 1
+// unreadable.
 #include <iostream>
 #include <memory>
 
@@ -21,7 +22,8 @@ Command SetupValidate(CLI::App& app) {
   };
   auto options = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
-      "validate", "Check that a sketch (CSV x,y or JSON {\"points\": ...}) is a simple closed curve");
+      "validate",
+      "Check that a sketch (CSV x,y or JSON {\"points\": ...}) is a simple closed curve");
   sub->add_option("SKETCH", options->sketch, "Sketch file (CSV or JSON)")->required();
   sub->add_flag("--json", options->json, "Print the report as JSON");
   sub->add_option("--max-gap", options->admissibility.max_gap_fraction,

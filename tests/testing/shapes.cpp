@@ -32,11 +32,12 @@ Eigen::Matrix2Xd RoundedSquare(double half_side, double corner_radius, int n) {
   Eigen::Matrix2Xd p(2, n);
   for (int k = 0; k < n; ++k) {
     const double s = perimeter * k / n;
-    const int q = std::min(3, static_cast<int>(s / side));  // quarter: 0 right, 1 top, 2 left, 3 bottom
+    const int q =
+        std::min(3, static_cast<int>(s / side));  // quarter: 0 right, 1 top, 2 left, 3 bottom
     const double u = s - q * side;
     // Local frame of quarter q: side runs along direction d from the start point, corner centre c.
     const double angle = 0.5 * kPi * q;
-    const Eigen::Vector2d out(std::cos(angle), std::sin(angle));   // outward normal of the side
+    const Eigen::Vector2d out(std::cos(angle), std::sin(angle));     // outward normal of the side
     const Eigen::Vector2d along(-std::sin(angle), std::cos(angle));  // ccw tangent
     Eigen::Vector2d point;
     if (u <= straight) {
@@ -79,9 +80,9 @@ Eigen::Matrix2Xd FigureEight(int n) {
 }
 
 Eigen::Matrix2Xd TouchingLoop() {
-  Eigen::Matrix2Xd p(2, 7);
-  p << 0, 4, 4, 3, 2, 1, 0,  //
-      0, 0, 4, 4, 0, 4, 4;
+  Eigen::Matrix2Xd p(2, 11);
+  p << 0, 4, 4, 3, 2, 1, 0, 0, 0, 0, 0,  //
+      0, 0, 4, 4, 0, 4, 4, 3, 2, 1, 0.5;
   return p;
 }
 

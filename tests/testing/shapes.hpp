@@ -29,8 +29,9 @@ Eigen::Matrix2Xd FigureEight(int n);
 inline constexpr int FigureEightCrossingSegmentA(int n) { return n / 2 - 1; }
 inline constexpr int FigureEightCrossingSegmentB(int n) { return n - 1; }
 
-// Two square rooms sharing one point: vertex 4, (2, 0), lies in the interior of segment 0 from
-// (0, 0) to (4, 0). Vertices: (0,0) (4,0) (4,4) (3,4) (2,0) (1,4) (0,4).
+// Two rooms sharing one point: vertex 4, (2, 0), lies in the interior of segment 0 from (0, 0)
+// to (4, 0). Vertices: (0,0) (4,0) (4,4) (3,4) (2,0) (1,4) (0,4) (0,3) (0,2) (0,1) (0,0.5), so
+// the closing gap is 2 % of the perimeter.
 Eigen::Matrix2Xd TouchingLoop();
 inline constexpr int kTouchingLoopVertex = 4;   // the vertex that touches
 inline constexpr int kTouchingLoopSegment = 0;  // the segment it touches

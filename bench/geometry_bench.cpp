@@ -1,0 +1,83 @@
+// Geometry kernels: AABB-tree distance queries (1000 query points against closed polylines of 500
+// and 5000 segments), kd-tree nearest neighbours, admissibility and Hausdorff.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdint>
+
+#include "sddt/admissibility.hpp"
+#include "sddt/polyline_distance.hpp"
+
+namespace {
+
+Eigen::Matrix2Xd Ellipse(int n) {
+  Eigen::Matrix2Xd p(2, n);
+  for (int k = 0; k < n; ++k) {
+    const double t = 2.0 * 3.14159265358979323846 * k / n;
+    p.col(k) = Eigen::Vector2d(2.0 * std::cos(t), std::sin(t) * (1.0 + 0.2 * std::cos(5 * t)));
+  }
+  return p;
+}
+
+Eigen::Matrix2Xd Queries(int n) {
+  std::uint64_t state = 12345;
+  Eigen::Matrix2Xd q(2, n);
+  for (int k = 0; k < n; ++k) {
+    for (int r = 0; r < 2; ++r) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      q(r, k) = -3.0 + 6.0 * static_cast<double>(state >> 11) * 0x1.0p-53;
+    }
+  }
+  return q;
+}
+
+void BM_PolylineDistanceQuery(benchmark::State& state) {
+  const sddt::PolylineDistance tree(Ellipse(static_cast<int>(state.range(0))));
+  const Eigen::Matrix2Xd q = Queries(1000);
+  Eigen::VectorXd d;
+  Eigen::Matrix2Xd closest, gradient;
+  for (auto _ : state) {
+    tree.Query(q, &d, &closest, &gradient);
+    benchmark::DoNotOptimize(d.data());
+  }
+  state.SetItemsProcessed(state.iterations() * q.cols());
+}
+BENCHMARK(BM_PolylineDistanceQuery)->Arg(500)->Arg(5000)->Unit(benchmark::kMicrosecond);
+
+void BM_PolylineDistanceBuild(benchmark::State& state) {
+  const Eigen::Matrix2Xd p = Ellipse(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    sddt::PolylineDistance tree(p);
+    benchmark::DoNotOptimize(&tree);
+  }
+}
+BENCHMARK(BM_PolylineDistanceBuild)->Arg(500)->Arg(5000)->Unit(benchmark::kMicrosecond);
+
+void BM_PointSetNearestQuery(benchmark::State& state) {
+  const sddt::PointSetNearest nearest(Ellipse(static_cast<int>(state.range(0))));
+  const Eigen::Matrix2Xd q = Queries(1000);
+  Eigen::VectorXd d;
+  for (auto _ : state) {
+    nearest.Query(q, &d);
+    benchmark::DoNotOptimize(d.data());
+  }
+  state.SetItemsProcessed(state.iterations() * q.cols());
+}
+BENCHMARK(BM_PointSetNearestQuery)->Arg(500)->Arg(5000)->Unit(benchmark::kMicrosecond);
+
+void BM_CheckAdmissibility(benchmark::State& state) {
+  const Eigen::Matrix2Xd p = Ellipse(static_cast<int>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(sddt::CheckAdmissibility(p).admissible);
+}
+BENCHMARK(BM_CheckAdmissibility)->Arg(500)->Arg(5000)->Unit(benchmark::kMillisecond);
+
+void BM_HausdorffPolylines(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Eigen::Matrix2Xd a = Ellipse(n), b = 1.01 * Ellipse(n / 2 + 7);
+  for (auto _ : state) benchmark::DoNotOptimize(sddt::HausdorffPolylines(a, b, 1e-6).value);
+}
+BENCHMARK(BM_HausdorffPolylines)->Arg(500)->Arg(5000)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
