@@ -1,0 +1,76 @@
+#pragma once
+// The internal interface every solver backend implements (solvers/<name>/). A backend receives
+// the problem and a starting point, runs within the context's time budget, reports each
+// iteration through the context, and returns its final variables with its own status word mapped
+// onto FitTermination. It adds no logic that belongs to the problem.
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "hausdorff_problem.hpp"
+#include "sddt/fit.hpp"
+
+namespace sddt::solvers {
+
+class BackendContext {
+ public:
+  using Clock = std::chrono::steady_clock;
+  BackendContext(const FitOptions& options, HausdorffProblem& problem, Clock::time_point start,
+                 double time_budget_in_seconds, std::vector<FitIteration>* log)
+      : options_(options),
+        problem_(problem),
+        start_(start),
+        deadline_(start + std::chrono::duration_cast<Clock::duration>(
+                              std::chrono::duration<double>(time_budget_in_seconds))),
+        log_(log) {}
+
+  const FitOptions& options() const { return options_; }
+  HausdorffProblem& problem() { return problem_; }
+  double ElapsedSeconds() const {
+    return std::chrono::duration<double>(Clock::now() - start_).count();
+  }
+  double RemainingSeconds() const {
+    return std::chrono::duration<double>(deadline_ - Clock::now()).count();
+  }
+  bool TimeUp() const { return Clock::now() >= deadline_; }
+  // Appends a row to the log (stamping the iteration count and time) and calls the progress hook.
+  void Report(const std::string& stage, double objective, double max_sq_distance) {
+    FitIteration row;
+    row.iteration = static_cast<int>(log_->size()) + 1;
+    row.time_in_seconds = ElapsedSeconds();
+    row.stage = stage;
+    row.objective = objective;
+    row.max_distance = max_sq_distance > 0.0 ? std::sqrt(max_sq_distance) : 0.0;
+    log_->push_back(row);
+    if (options_.progress) options_.progress(row);
+  }
+
+ private:
+  const FitOptions& options_;
+  HausdorffProblem& problem_;
+  Clock::time_point start_, deadline_;
+  std::vector<FitIteration>* log_;
+};
+
+struct BackendResult {
+  Eigen::VectorXd x;  // final variables (never left empty: at worst the starting point)
+  FitTermination termination = FitTermination::kFailure;
+  std::string backend_status = "not run";
+  std::string message;
+  int iterations = 0, function_evaluations = 0, jacobian_evaluations = 0;
+};
+
+// Epigraph backends: min t + alpha reg s.t. term_k <= t, with an active set of the largest terms
+// (solvers/epigraph.cpp drives them). algorithm: "mma", "ccsaq", "slsqp", "auglag".
+BackendResult RunIpopt(BackendContext& context, const Eigen::VectorXd& x0);
+BackendResult RunNlopt(BackendContext& context, const Eigen::VectorXd& x0,
+                       const std::string& algorithm);
+// Log-sum-exp surrogate of the max, unconstrained, NLopt LBFGS with temperature continuation.
+BackendResult RunSmoothLbfgs(BackendContext& context, const Eigen::VectorXd& x0);
+// The paper's method: Adam on the discrete Hausdorff loss between cycle and sketch samples.
+BackendResult RunAdam(BackendContext& context, const Eigen::VectorXd& x0);
+
+}  // namespace sddt::solvers

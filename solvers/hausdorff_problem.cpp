@@ -1,0 +1,200 @@
+#include "hausdorff_problem.hpp"
+
+#include <cmath>
+
+#include "sddt/error.hpp"
+
+namespace sddt::solvers {
+namespace {
+
+constexpr double kTwoPi = 6.28318530717958647692;
+
+Eigen::Vector2d Circle(double phi) { return {std::cos(phi), std::sin(phi)}; }
+
+}  // namespace
+
+HausdorffProblem::HausdorffProblem(ProblemSetup setup, const InnArchitecture& architecture)
+    : setup_(std::move(setup)),
+      inn_(architecture),
+      sketch_distance_(setup_.sketch_polyline),
+      fixed_phases_(setup_.initial_phases) {
+  if (setup_.sketch_samples.cols() < 3) throw InputError("fit: need at least 3 sketch samples");
+  if (setup_.initial_phases.size() != setup_.sketch_samples.cols()) {
+    throw InputError("fit: one initial phase per sketch sample expected");
+  }
+  if (setup_.cycle_samples < 3) throw InputError("fit: need at least 3 cycle samples");
+  cycle_points_.resize(2, setup_.cycle_samples);
+  for (int j = 0; j < setup_.cycle_samples; ++j) {
+    cycle_points_.col(j) = Circle(kTwoPi * j / setup_.cycle_samples);
+  }
+}
+
+Eigen::VectorXd HausdorffProblem::InitialVariables(const Eigen::VectorXd& theta) const {
+  Eigen::VectorXd x(num_variables());
+  x.head(num_parameters()) = theta;
+  if (setup_.phase_variables) x.tail(num_phases()) = setup_.initial_phases;
+  return x;
+}
+
+double HausdorffProblem::Phase(const Eigen::VectorXd& x, int k) const {
+  return setup_.phase_variables ? x[num_parameters() + k] : fixed_phases_[k];
+}
+
+void HausdorffProblem::SetTheta(const Eigen::VectorXd& x) const {
+  inn_.set_parameters(x.head(num_parameters()));
+}
+
+Eigen::Matrix2Xd HausdorffProblem::BasePoints(const Eigen::VectorXd& x,
+                                              const std::vector<int>* terms) const {
+  const int n = num_sketch_terms();
+  const int count = terms ? static_cast<int>(terms->size()) : num_terms();
+  Eigen::Matrix2Xd y(2, count);
+  for (int r = 0; r < count; ++r) {
+    const int k = terms ? (*terms)[r] : r;
+    y.col(r) = k < n ? Circle(Phase(x, k)) : Eigen::Vector2d(cycle_points_.col(k - n));
+  }
+  return y;
+}
+
+void HausdorffProblem::Terms(const Eigen::VectorXd& x, Eigen::VectorXd* sq) const {
+  SetTheta(x);
+  const int n = num_sketch_terms();
+  const Eigen::Matrix2Xd images = inn_.Forward(BasePoints(x, nullptr));
+  sq->resize(num_terms());
+  sq->head(n) = (setup_.sketch_samples - images.leftCols(n)).colwise().squaredNorm().transpose();
+  Eigen::VectorXd d;
+  sketch_distance_.Query(images.rightCols(num_cycle_terms()), &d);
+  sq->tail(num_cycle_terms()) = d.array().square().matrix();
+}
+
+double HausdorffProblem::WeightedGradient(const Eigen::VectorXd& x, const Eigen::VectorXd& w,
+                                          Eigen::VectorXd* sq, Eigen::VectorXd* grad) const {
+  return WeightedGradient(
+      x,
+      [&w](const Eigen::VectorXd& terms, Eigen::VectorXd* weights) {
+        *weights = w;
+        return w.dot(terms);
+      },
+      sq, grad);
+}
+
+double HausdorffProblem::WeightedGradient(const Eigen::VectorXd& x, const Weighing& weigh,
+                                          Eigen::VectorXd* sq, Eigen::VectorXd* grad) const {
+  SetTheta(x);
+  const int n = num_sketch_terms(), m = num_cycle_terms();
+  const int r = static_cast<int>(setup_.regularization_samples.cols());
+  const bool regularize = setup_.regularization > 0.0 && r > 0;
+  Eigen::Matrix2Xd y(2, n + m + (regularize ? r : 0));
+  y.leftCols(n + m) = BasePoints(x, nullptr);
+  if (regularize) y.rightCols(r) = setup_.regularization_samples;
+  InnTape tape;
+  const Eigen::Matrix2Xd images = inn_.Forward(y, nullptr, nullptr, &tape);
+
+  sq->resize(n + m);
+  const Eigen::Matrix2Xd diff = images.leftCols(n) - setup_.sketch_samples;
+  sq->head(n) = diff.colwise().squaredNorm().transpose();
+  Eigen::VectorXd d;
+  Eigen::Matrix2Xd closest;
+  sketch_distance_.Query(images.middleCols(n, m), &d, &closest);
+  sq->tail(m) = d.array().square().matrix();
+  Eigen::VectorXd w;
+  double value = weigh(*sq, &w);
+  // Cotangents: d term / d image, weighted.
+  Eigen::Matrix2Xd g = Eigen::Matrix2Xd::Zero(2, y.cols());
+  g.leftCols(n) = 2.0 * diff * w.head(n).asDiagonal();
+  g.middleCols(n, m) = 2.0 * (images.middleCols(n, m) - closest) * w.tail(m).asDiagonal();
+  if (regularize) {
+    const Eigen::Matrix2Xd offset = images.rightCols(r) - setup_.regularization_samples;
+    value += setup_.regularization * offset.squaredNorm() / r;
+    g.rightCols(r) = (2.0 * setup_.regularization / r) * offset;
+  }
+  Eigen::VectorXd grad_theta;
+  Eigen::Matrix2Xd grad_y;
+  inn_.Backward(tape, g, &grad_theta, setup_.phase_variables ? &grad_y : nullptr);
+  grad->resize(num_variables());
+  grad->head(num_parameters()) = grad_theta;
+  if (setup_.phase_variables) {
+    for (int k = 0; k < n; ++k) {
+      const double phi = x[num_parameters() + k];
+      (*grad)[num_parameters() + k] = grad_y(0, k) * -std::sin(phi) + grad_y(1, k) * std::cos(phi);
+    }
+  }
+  return value;
+}
+
+void HausdorffProblem::TermJacobian(const Eigen::VectorXd& x, const std::vector<int>& terms,
+                                    Eigen::VectorXd* sq, Eigen::MatrixXd* d_theta,
+                                    Eigen::VectorXd* d_phase) const {
+  SetTheta(x);
+  const int n = num_sketch_terms();
+  const int count = static_cast<int>(terms.size());
+  InnTape tape;
+  const Eigen::Matrix2Xd y = BasePoints(x, &terms);
+  const Eigen::Matrix2Xd images = inn_.Forward(y, nullptr, nullptr, &tape);
+  Eigen::Matrix2Xd g(2, count);
+  sq->resize(count);
+  for (int r = 0; r < count; ++r) {
+    const int k = terms[r];
+    Eigen::Vector2d target;
+    if (k < n) {
+      target = setup_.sketch_samples.col(k);
+    } else {
+      sketch_distance_.Distance(images.col(r), &target);
+    }
+    const Eigen::Vector2d diff = images.col(r) - target;
+    (*sq)[r] = diff.squaredNorm();
+    g.col(r) = 2.0 * diff;
+  }
+  Eigen::Matrix2Xd grad_y;
+  inn_.Backward(tape, g, nullptr, &grad_y, d_theta);
+  d_phase->setZero(count);
+  if (!setup_.phase_variables) return;
+  for (int r = 0; r < count; ++r) {
+    if (terms[r] >= n) continue;
+    const double phi = Phase(x, terms[r]);
+    (*d_phase)[r] = grad_y(0, r) * -std::sin(phi) + grad_y(1, r) * std::cos(phi);
+  }
+}
+
+double HausdorffProblem::Regularization(const Eigen::VectorXd& x,
+                                        Eigen::VectorXd* grad_theta) const {
+  const int r = static_cast<int>(setup_.regularization_samples.cols());
+  if (!(setup_.regularization > 0.0) || r == 0) {
+    if (grad_theta) grad_theta->setZero(num_parameters());
+    return 0.0;
+  }
+  SetTheta(x);
+  InnTape tape;
+  const Eigen::Matrix2Xd offset =
+      inn_.Forward(setup_.regularization_samples, nullptr, nullptr, &tape) -
+      setup_.regularization_samples;
+  if (grad_theta) {
+    inn_.Backward(tape, (2.0 * setup_.regularization / r) * offset, grad_theta);
+  }
+  return setup_.regularization * offset.squaredNorm() / r;
+}
+
+void HausdorffProblem::ReassignPhases(const Eigen::VectorXd& x, int samples) {
+  if (setup_.phase_variables) return;
+  const Eigen::Matrix2Xd cycle = LearnedCycle(x, samples);
+  PointSetNearest nearest(cycle);
+  Eigen::VectorXd d;
+  Eigen::VectorXi index;
+  nearest.Query(setup_.sketch_samples, &d, &index);
+  for (int k = 0; k < num_sketch_terms(); ++k) fixed_phases_[k] = kTwoPi * index[k] / samples;
+}
+
+Eigen::Matrix2Xd HausdorffProblem::LearnedCycle(const Eigen::VectorXd& x, int n) const {
+  SetTheta(x);
+  Eigen::Matrix2Xd y(2, n);
+  for (int j = 0; j < n; ++j) y.col(j) = Circle(kTwoPi * j / n);
+  return inn_.Forward(y);
+}
+
+HausdorffResult HausdorffProblem::ExactHausdorff(const Eigen::VectorXd& x) const {
+  // 4096 samples of a cycle of length ~2 pi: chords deviate from the arc by ~1e-7 (curvature ~1).
+  const Eigen::Matrix2Xd cycle = LearnedCycle(x, 4096);
+  return HausdorffPolylines(setup_.sketch_polyline, cycle, 1e-7);
+}
+
+}  // namespace sddt::solvers

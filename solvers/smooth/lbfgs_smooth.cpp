@@ -1,0 +1,123 @@
+// The smooth surrogate: f = tau log sum_k exp(term_k / tau) + alpha reg, a soft maximum of the
+// squared distances, minimised without constraints by NLopt's LBFGS while the temperature falls
+// (tau is a fraction of the current largest term, from "about the mean" to "about the max").
+#include <nlopt.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "backend.hpp"
+
+namespace sddt::solvers {
+namespace {
+
+struct SmoothState {
+  BackendContext* context = nullptr;
+  double tau = 1.0;
+  std::string stage;
+  int evaluations = 0;
+  Eigen::VectorXd best_x;
+  double best_max = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd sq, grad;
+};
+
+// Soft maximum and its weights (softmax), computed around the max so nothing overflows.
+double SoftMax(const Eigen::VectorXd& sq, double tau, Eigen::VectorXd* weights) {
+  const double top = sq.maxCoeff();
+  *weights = ((sq.array() - top) / tau).exp().matrix();
+  const double total = weights->sum();
+  *weights /= total;
+  return top + tau * std::log(total);
+}
+
+double Objective(unsigned n, const double* x_raw, double* grad_raw, void* data) {
+  auto* state = static_cast<SmoothState*>(data);
+  HausdorffProblem& problem = state->context->problem();
+  const Eigen::Map<const Eigen::VectorXd> x(x_raw, n);
+  const Eigen::VectorXd xv = x;
+  const double tau = state->tau;
+  const double value = problem.WeightedGradient(
+      xv, [tau](const Eigen::VectorXd& sq, Eigen::VectorXd* w) { return SoftMax(sq, tau, w); },
+      &state->sq, &state->grad);
+  if (grad_raw) Eigen::Map<Eigen::VectorXd>(grad_raw, n) = state->grad;
+  ++state->evaluations;
+  const double max_term = state->sq.maxCoeff();
+  if (max_term < state->best_max && std::isfinite(value)) {
+    state->best_max = max_term;
+    state->best_x = xv;
+  }
+  if (state->evaluations % 10 == 0) state->context->Report(state->stage, value, max_term);
+  if (state->context->TimeUp()) throw nlopt::forced_stop();
+  return std::isfinite(value) ? value : std::numeric_limits<double>::max();
+}
+
+}  // namespace
+
+BackendResult RunSmoothLbfgs(BackendContext& context, const Eigen::VectorXd& x0) {
+  HausdorffProblem& problem = context.problem();
+  const FitOptions& options = context.options();
+  BackendResult result;
+  result.x = x0;
+  SmoothState state;
+  state.context = &context;
+  state.best_x = x0;
+  Eigen::VectorXd sq;
+  problem.Terms(x0, &sq);
+  state.best_max = sq.maxCoeff();
+
+  // tau as a fraction of the current largest term: 1 is close to a (weighted) mean, 0.01 is
+  // within a few percent of the max.
+  const std::vector<double> ratios = {1.0, 0.3, 0.1, 0.03, 0.01};
+  const int total_evaluations = options.max_iterations > 0 ? options.max_iterations : 1500;
+  std::vector<double> x(x0.data(), x0.data() + x0.size());
+  nlopt::result status = nlopt::SUCCESS;
+  std::string status_word = "SUCCESS";
+  for (std::size_t s = 0; s < ratios.size() && !context.TimeUp(); ++s) {
+    problem.Terms(Eigen::Map<const Eigen::VectorXd>(x.data(), x.size()), &sq);
+    state.tau = std::max(ratios[s] * sq.maxCoeff(), 1e-14);
+    std::ostringstream stage;
+    stage << "smooth tau=" << ratios[s] << "*max";
+    state.stage = stage.str();
+    nlopt::opt opt(nlopt::LD_LBFGS, static_cast<unsigned>(x.size()));
+    opt.set_min_objective(Objective, &state);
+    opt.set_vector_storage(10);
+    opt.set_maxeval(std::max(10, total_evaluations / static_cast<int>(ratios.size())));
+    opt.set_ftol_rel(options.tolerance);
+    const double remaining = context.RemainingSeconds();
+    if (remaining <= 0) break;
+    opt.set_maxtime(remaining);
+    double value = 0.0;
+    try {
+      status = opt.optimize(x, value);
+      status_word = "LBFGS stage " + std::to_string(s + 1) + ": " +
+                    nlopt_result_to_string(static_cast<nlopt_result>(status));
+    } catch (const nlopt::forced_stop&) {
+      status_word = "time limit";
+      break;
+    } catch (const nlopt::roundoff_limited&) {
+      status_word = "ROUNDOFF_LIMITED";  // usable: LBFGS cannot make more progress at this tau
+    } catch (const std::exception& e) {
+      status_word = std::string("NLopt failure: ") + e.what();
+    }
+    // Continue the next stage from the best point seen (LBFGS may end on a worse evaluation).
+    std::copy(state.best_x.data(), state.best_x.data() + state.best_x.size(), x.begin());
+  }
+  result.x = state.best_x;
+  result.backend_status = status_word;
+  result.function_evaluations = result.jacobian_evaluations = state.evaluations;
+  result.iterations = state.evaluations;
+  if (!result.x.allFinite()) {
+    result.x = x0;
+    result.termination = FitTermination::kFailure;
+    result.message = "non-finite variables";
+  } else {
+    result.termination =
+        context.TimeUp() ? FitTermination::kNoConvergence : FitTermination::kConvergence;
+    result.message = context.TimeUp() ? "time limit reached" : "temperature continuation done";
+  }
+  return result;
+}
+
+}  // namespace sddt::solvers

@@ -1,0 +1,154 @@
+// sddt fit SKETCH [--solver ...] [--blocks K --width W --depth D] [--seed S] [--max-time SEC]
+//                 [--samples N] -o MODEL.json
+// Validates first (an inadmissible sketch is refused with the validate report, exit 3), fits with
+// progress on a terminal, writes the model only on success, prints the brief summary (--json: the
+// full summary).
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "atomic_file.hpp"
+#include "cli/command.hpp"
+#include "cli/sketch_input.hpp"
+#include "sddt/admissibility.hpp"
+#include "sddt/fit.hpp"
+#include "sddt/sketch.hpp"
+
+namespace sddt::cli {
+namespace {
+
+struct FitCliOptions {
+  std::string sketch, output, summary_path, depth_mode = "plane";
+  FitOptions fit;
+  double max_gap = 0.05;
+  bool json = false, quiet = false, no_phases = false;
+};
+
+Command SetupFit(CLI::App& app) {
+  auto o = std::make_shared<FitCliOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "fit", "Fit an orbitally stable policy whose limit cycle traces the sketch");
+  sub->add_option("SKETCH", o->sketch,
+                  "Sketch (CSV x,y or JSON points), scene JSON (projected first) or silhouette "
+                  "image (outlined first)")
+      ->required();
+  sub->add_option("-o,--output", o->output, "Model file to write (only on success)")->required();
+  sub->add_option("--solver", o->fit.solver,
+                  "default | ipopt | nlopt-mma | nlopt-ccsaq | nlopt-slsqp | nlopt-auglag | "
+                  "lbfgs-smooth | adam")
+      ->capture_default_str();
+  sub->add_option("--blocks", o->fit.architecture.blocks, "Coupling blocks")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  sub->add_option("--width", o->fit.architecture.width, "Hidden units per subnet layer")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  sub->add_option("--depth", o->fit.architecture.depth, "Hidden layers per subnet")
+      ->check(CLI::Range(1, 16))
+      ->capture_default_str();
+  sub->add_option("--fourier", o->fit.architecture.fourier_frequencies,
+                  "Fourier frequencies of the subnet inputs")
+      ->check(CLI::Range(0, 64))
+      ->capture_default_str();
+  sub->add_option("--seed", o->fit.seed, "Seed of the initial weights")->capture_default_str();
+  sub->add_option("--max-time", o->fit.max_time_in_seconds, "Wall-time budget in seconds")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--max-iterations", o->fit.max_iterations,
+                  "Iteration (evaluation) budget; 0: the solver's default")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--samples", o->fit.sketch_samples, "Sketch samples n (arc-length resampling)")
+      ->check(CLI::Range(8, 100000))
+      ->capture_default_str();
+  sub->add_option("--cycle-samples", o->fit.cycle_samples, "Base-cycle samples m")
+      ->check(CLI::Range(8, 100000))
+      ->capture_default_str();
+  sub->add_option("--regularization", o->fit.regularization, "Weight of the identity regulariser")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_flag("--no-phases", o->no_phases,
+                "Re-assign sketch phases to the nearest cycle sample instead of optimising them");
+  sub->add_option("--max-gap", o->max_gap, "Largest closing gap, as a fraction of the perimeter")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  sub->add_option("--depth-mode", o->depth_mode, "Scene input: plane | z | range")
+      ->capture_default_str();
+  sub->add_option("--summary", o->summary_path, "Also write the full summary as JSON to this file");
+  sub->add_flag("--json", o->json, "Print the full summary as JSON");
+  sub->add_flag("-q,--quiet", o->quiet, "No progress output");
+  return {sub, [o]() {
+            const SketchInput input = LoadSketchInput(o->sketch, ParseDepthMode(o->depth_mode));
+            AdmissibilityOptions admissibility;
+            admissibility.max_gap_fraction = o->max_gap;
+            const AdmissibilityReport report = CheckAdmissibility(input.points, admissibility);
+            if (!report.admissible) {
+              std::cerr << "sddt fit: " << o->sketch << " is not an admissible sketch:\n"
+                        << report.ToText();
+              return static_cast<int>(kExitInadmissible);
+            }
+            FitOptions options = o->fit;
+            options.phase_variables = !o->no_phases;
+            std::string why;
+            if (!options.IsValid(&why)) {
+              std::cerr << "sddt fit: " << why << "\n";
+              return static_cast<int>(kExitUsage);
+            }
+            const Eigen::Matrix2Xd& sketch = report.cleaned;
+            const double scale = NormaliseSketch(sketch).scale;
+            const double diagonal =
+                (sketch.rowwise().maxCoeff() - sketch.rowwise().minCoeff()).norm();
+            const bool tty = isatty(fileno(stderr)) != 0;
+            if (!o->quiet) {
+              for (const auto& note : input.notes) std::cerr << "sddt fit: " << note << "\n";
+              for (const auto& w : report.warnings) std::cerr << "sddt fit: warning: " << w << "\n";
+              std::cerr << "sddt fit: " << sketch.cols() << " points, solver " << options.solver
+                        << ", " << options.architecture.Describe() << "\n";
+              double last_print = -1.0;
+              options.progress = [=](const FitIteration& row) mutable {
+                // On a terminal: one line rewritten in place; in a log: a line per second.
+                if (!tty && row.time_in_seconds - last_print < 1.0) return;
+                last_print = row.time_in_seconds;
+                char line[200];
+                std::snprintf(line, sizeof line,
+                              "iter %5d  %-22s  max distance %.4g (%.4f of bbox)  %6.2f s",
+                              row.iteration, row.stage.c_str(), row.max_distance * scale,
+                              row.max_distance * scale / diagonal, row.time_in_seconds);
+                std::cerr << (tty ? "\r" : "") << line << (tty ? "\033[K" : "\n") << std::flush;
+              };
+            }
+            FitSummary summary;
+            Model model = Fit(sketch, options, &summary);
+            if (!o->quiet && tty) std::cerr << "\n";
+            if (!o->summary_path.empty())
+              WriteFileAtomically(o->summary_path, summary.ToJson() + "\n");
+            if (!summary.IsSolutionUsable()) {
+              std::cerr << summary.FullReport();
+              std::cerr << "sddt fit: the fit failed; no model was written\n";
+              return static_cast<int>(kExitFailure);
+            }
+            model.X_WS = input.X_WS;
+            nlohmann::json provenance;
+            provenance["sketch"] = o->sketch;
+            provenance["input_kind"] = input.kind;
+            provenance["summary"] = nlohmann::json::parse(summary.ToJson());
+            provenance["summary"].erase("log");
+            model.provenance_json = provenance.dump();
+            SaveModel(model, o->output);
+            if (o->json) {
+              std::cout << summary.ToJson() << "\n";
+            } else {
+              std::cout << summary.BriefReport() << "\n";
+            }
+            return static_cast<int>(kExitOk);
+          }};
+}
+
+}  // namespace
+SDDT_REGISTER_COMMAND(fit, SetupFit);
+}  // namespace sddt::cli

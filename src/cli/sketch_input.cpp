@@ -1,0 +1,75 @@
+#include "cli/sketch_input.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <fstream>
+#include <sstream>
+
+#include "sddt/error.hpp"
+#include "sddt/silhouette.hpp"
+#include "sddt/sketch.hpp"
+
+namespace sddt::cli {
+namespace {
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+bool HasImageExtension(const std::string& path) {
+  const std::string p = Lower(path);
+  for (const char* ext : {".png", ".jpg", ".jpeg", ".bmp", ".gif", ".tif", ".tiff", ".webp"}) {
+    const std::string e(ext);
+    if (p.size() >= e.size() && p.compare(p.size() - e.size(), e.size(), e) == 0) return true;
+  }
+  return false;
+}
+
+// A scene JSON names a camera and pixels; a sketch JSON has "points".
+bool LooksLikeScene(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return false;
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  const auto first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos || text[first] != '{') return false;
+  return text.find("\"pixels\"") != std::string::npos &&
+         (text.find("\"camera\"") != std::string::npos ||
+          text.find("\"camera_file\"") != std::string::npos);
+}
+
+}  // namespace
+
+SketchInput LoadSketchInput(const std::string& path, DepthMode depth) {
+  SketchInput input;
+  if (HasImageExtension(path)) {
+    const Outline outline = ExtractSilhouette(path);
+    input.points = outline.points;
+    input.kind = "image";
+    input.notes.push_back("outlined " + std::to_string(outline.points.cols()) + " points from " +
+                          path + " (" + outline.mask_source + " mask)");
+    if (outline.holes > 0) {
+      input.notes.push_back("ignored " + std::to_string(outline.holes) + " hole(s) in the shape");
+    }
+    return input;
+  }
+  if (LooksLikeScene(path)) {
+    const Scene scene = ReadScene(path);
+    const Projection projection = ProjectPixels(scene, depth);
+    input.points = projection.surface_points;
+    input.X_WS = projection.X_WS;
+    input.kind = "scene";
+    input.notes.push_back("projected " + std::to_string(scene.pixels.cols()) + " pixels of " +
+                          path + " onto the surface (" + DepthModeName(depth) + " depth)");
+    return input;
+  }
+  Sketch sketch = ReadSketch(path);
+  input.points = sketch.points;
+  input.kind = "sketch";
+  input.notes = sketch.notes;
+  return input;
+}
+
+}  // namespace sddt::cli
