@@ -412,9 +412,21 @@ TEST_F(ValidateCli, ExitCodesAndJson) {
   EXPECT_NE(out.find("--max-gap"), std::string::npos);
 
   // Reader clean-up is reported.
-  std::ofstream(Path("dups.json")) << "{\"points\": [[1,0],[0,1],[0,1],[-1,0],[0,-1],[0.7,-0.7]]}";
+  {
+    const Eigen::Matrix2Xd c = testing::Circle(1.0, 24);
+    std::ofstream json(Path("dups.json"));
+    json << "{\"points\": [\n";
+    for (int i = 0; i < c.cols(); ++i) {
+      const int copies = i == 5 ? 2 : 1;  // line 8 repeats line 7
+      for (int k = 0; k < copies; ++k) {
+        json << "[" << c(0, i) << ", " << c(1, i) << "]"
+             << (i + 1 < c.cols() || k + 1 < copies ? ",\n" : "\n");
+      }
+    }
+    json << "]}\n";
+  }
   EXPECT_EQ(Run("--json \"" + Path("dups.json") + "\"", &out), 0) << out;
-  EXPECT_NE(out.find("removed 1 exact consecutive duplicate point (line 1)"), std::string::npos)
+  EXPECT_NE(out.find("removed 1 exact consecutive duplicate point (line 8)"), std::string::npos)
       << out;
 }
 
