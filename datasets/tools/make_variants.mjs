@@ -79,8 +79,9 @@ function twisted(points, count = 300) {
   return [...pts.slice(0, i), ...pts.slice(i, j).reverse(), ...pts.slice(j)];
 }
 
-// A figure eight (lemniscate of Gerono) at the scale and place of the source outline.
-function figureEight(points, count = 300) {
+// A figure eight (lemniscate of Gerono) at the scale and place of the source outline; an odd
+// count keeps the crossing off the vertices.
+function figureEight(points, count = 301) {
   const b = bbox(points);
   const cx = (b.x0 + b.x1) / 2;
   const cy = (b.y0 + b.y1) / 2;
@@ -98,7 +99,7 @@ const specs = [
   { name: 'star-hand', source: 'star', kind: 'hand_noise', seed: 101,
     make: (p) => handNoise(p, 101),
     description: 'uniform 400 points; wobble 0.8% and jitter 0.15% of the bbox diagonal' },
-  { name: 'pear-hand', source: 'pear', kind: 'hand_noise', seed: 102,
+  { name: 'egg-hand', source: 'big-egg', kind: 'hand_noise', seed: 102,
     make: (p) => handNoise(p, 102),
     description: 'uniform 400 points; wobble 0.8% and jitter 0.15% of the bbox diagonal' },
   { name: 'knight-hand', source: 'knight', kind: 'hand_noise', seed: 103,
