@@ -147,6 +147,22 @@ done || MISMATCH=1
 # ---------------------------------------------------------------------------------------------
 # 6. Scenes.
 node "$HERE/tools/make_scenes.mjs" "$STAGE/silhouettes" "$STAGE/scenes"
+# End to end: every scene projects back (each depth mode) onto an admissible sketch.
+if "$SDDT" project --help >/dev/null 2>&1; then
+  for scene in "$STAGE"/scenes/*.truth.json; do
+    scene="${scene%.truth.json}"
+    for depth in plane z range; do
+      sketch="$STAGE/log/$(basename "$scene")-$depth.csv"
+      "$SDDT" project --scene "$scene.json" --depth "$depth" -o "$sketch" < /dev/null \
+        > "$STAGE/log/$(basename "$scene")-$depth.txt" 2>&1 ||
+        die "$(basename "$scene"): sddt project --depth $depth failed (see $STAGE/log)"
+      "$SDDT" validate "$sketch" < /dev/null > /dev/null 2>&1 ||
+        die "$(basename "$scene"): the sketch projected with --depth $depth is not admissible"
+    done
+  done
+else
+  log "no 'project' subcommand: scenes not checked end to end"
+fi
 
 # ---------------------------------------------------------------------------------------------
 # 4. Publish: replace the committed outputs only now that everything was made.
