@@ -1,6 +1,6 @@
 #pragma once
 // Error types shared by the library and the command line. The CLI maps them onto exit codes:
-// InputError and SolverError -> 1, InadmissibleSketch -> 3 (usage errors are CLI11's, exit 2).
+// InadmissibleSketch -> 3, every other sddt::Error -> 1 (usage errors are CLI11's, exit 2).
 #include <stdexcept>
 #include <string>
 
@@ -17,6 +17,12 @@ class Error : public std::runtime_error {
 class InputError : public Error {
  public:
   using Error::Error;
+};
+
+// A sketch that is not a simple closed curve (the CLI exits 3); the message is the report.
+class InadmissibleSketch : public InputError {
+ public:
+  using InputError::InputError;
 };
 
 }  // namespace sddt

@@ -33,6 +33,9 @@ int main(int argc, char** argv) {
     for (auto& command : commands) {
       if (command.app->parsed()) return command.run();
     }
+  } catch (const sddt::InadmissibleSketch& e) {
+    std::cerr << "sddt: error: " << e.what() << "\n";
+    return kExitInadmissible;
   } catch (const sddt::Error& e) {
     std::cerr << "sddt: error: " << e.what() << "\n";
     return kExitFailure;

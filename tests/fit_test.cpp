@@ -1,0 +1,203 @@
+// Fit: every backend on simple shapes, scale/translation/mirror invariance, refusals and failures
+// through the library and the CLI.
+#include "sddt/fit.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include "sddt/error.hpp"
+#include "sddt/sketch.hpp"
+#include "testing/shapes.hpp"
+
+namespace sddt {
+namespace {
+
+using testing::Ellipse;
+using testing::RoundedSquare;
+
+// Small networks and budgets: the tests check that each backend works, the benchmarks how well.
+FitOptions SmallOptions(const std::string& solver) {
+  FitOptions o;
+  o.solver = solver;
+  o.architecture.blocks = 3;
+  o.architecture.width = 8;
+  o.architecture.depth = 1;
+  o.architecture.fourier_frequencies = 2;
+  o.sketch_samples = 64;
+  o.cycle_samples = 64;
+  o.regularization_samples = 16;
+  o.max_time_in_seconds = 60.0;
+  return o;
+}
+
+struct BackendCase {
+  const char* solver;
+  int max_iterations;
+  double target;  // H / bbox diagonal to reach on the ellipse and the rounded square
+};
+
+class FitBackends : public ::testing::TestWithParam<BackendCase> {};
+
+TEST_P(FitBackends, ReachSmallHausdorffDistances) {
+  const BackendCase c = GetParam();
+  for (const auto& [name, sketch] :
+       {std::pair{"ellipse", Ellipse(2.0, 1.0, 200)},
+        std::pair{"rounded square", RoundedSquare(1.0, 0.3, 200)}}) {
+    FitOptions o = SmallOptions(c.solver);
+    o.max_iterations = c.max_iterations;
+    FitSummary summary;
+    const Model model = Fit(sketch, o, &summary);
+    ASSERT_TRUE(summary.IsSolutionUsable()) << name << ": " << summary.FullReport();
+    EXPECT_LT(summary.hausdorff_normalised, c.target) << name << ": " << summary.FullReport();
+    // The summary's value is the independent evaluation's.
+    const CycleEvaluation e = EvaluateCycle(model, sketch);
+    EXPECT_NEAR(e.hausdorff, summary.hausdorff, 1e-3 * e.bbox_diagonal) << name;
+    EXPECT_GT(summary.iterations, 0);
+    EXPECT_FALSE(summary.log.empty());
+  }
+}
+
+// The base circle is at about 0.1 of the bbox diagonal from these shapes.
+INSTANTIATE_TEST_SUITE_P(
+    Solvers, FitBackends,
+    ::testing::Values(BackendCase{"lbfgs-smooth", 300, 0.02}, BackendCase{"default", 300, 0.02},
+                      BackendCase{"ipopt", 60, 0.03}, BackendCase{"nlopt-mma", 150, 0.03},
+                      BackendCase{"nlopt-ccsaq", 150, 0.03}, BackendCase{"nlopt-slsqp", 60, 0.04},
+                      BackendCase{"nlopt-auglag", 300, 0.04}, BackendCase{"adam", 1500, 0.06}),
+    [](const ::testing::TestParamInfo<BackendCase>& param_info) {
+      std::string name = param_info.param.solver;
+      for (char& ch : name) ch = ch == '-' ? '_' : ch;
+      return name;
+    });
+
+TEST(Fit, ScaleAndTranslationDoNotChangeTheResult) {
+  const Eigen::Matrix2Xd unit = RoundedSquare(1.0, 0.3, 150);
+  FitOptions o = SmallOptions("lbfgs-smooth");
+  o.max_iterations = 150;
+  FitSummary a, b;
+  Fit(unit, o, &a);
+  const Eigen::Matrix2Xd moved = (unit * 1e-3).colwise() + Eigen::Vector2d(10.0, -3.0);
+  Fit(moved, o, &b);
+  EXPECT_NEAR(a.hausdorff_normalised, b.hausdorff_normalised, 1e-6 * a.hausdorff_normalised);
+  EXPECT_NEAR(b.hausdorff, a.hausdorff * 1e-3, 1e-8);
+}
+
+TEST(Fit, PixelsAndMetresReachTheSameNormalisedAccuracy) {
+  // One drawing in pixels (y down, 500 px wide) and in metres (0.4 m wide, shifted by (10, -3)).
+  const Eigen::Matrix2Xd shape = Ellipse(1.0, 0.6, 180);
+  Eigen::Matrix2Xd pixels = shape * 250.0;
+  pixels.row(1) = 400.0 - pixels.row(1).array();
+  pixels.row(0) = pixels.row(0).array() + 250.0;
+  const Eigen::Matrix2Xd metres = (shape * 0.2).colwise() + Eigen::Vector2d(10.0, -3.0);
+  FitOptions o = SmallOptions("lbfgs-smooth");
+  o.max_iterations = 300;
+  FitSummary px, m;
+  Fit(pixels, o, &px);
+  Fit(metres, o, &m);
+  EXPECT_LT(px.hausdorff_normalised, 0.01);
+  EXPECT_LT(m.hausdorff_normalised, 0.01);
+  // Mirrored input is a different (mirror-image) problem for the network: close, not identical.
+  EXPECT_NEAR(px.hausdorff_normalised, m.hausdorff_normalised,
+              0.5 * std::max(px.hausdorff_normalised, m.hausdorff_normalised));
+}
+
+TEST(Fit, DeterministicForASeed) {
+  FitOptions o = SmallOptions("lbfgs-smooth");
+  o.max_iterations = 60;
+  const Eigen::Matrix2Xd sketch = Ellipse(2.0, 1.0, 100);
+  FitSummary a, b;
+  const Model ma = Fit(sketch, o, &a), mb = Fit(sketch, o, &b);
+  EXPECT_EQ(ma.parameters, mb.parameters);
+}
+
+TEST(Fit, RefusesInadmissibleSketchesAndBadOptions) {
+  FitOptions o = SmallOptions("lbfgs-smooth");
+  FitSummary summary;
+  EXPECT_THROW(Fit(testing::FigureEight(100), o, &summary), InadmissibleSketch);
+  EXPECT_EQ(summary.iterations, -1);  // no solver ran
+  o.solver = "gradient-descent";
+  EXPECT_THROW(Fit(Ellipse(2.0, 1.0, 50), o, &summary), InputError);
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("unknown solver"), std::string::npos);
+}
+
+TEST(Fit, SummaryStartsOutAsNotSolved) {
+  const FitSummary s;
+  EXPECT_FALSE(s.IsSolutionUsable());
+  EXPECT_EQ(s.message, "Fit was not called");
+}
+
+// The CLI: exit codes and files.
+class FitCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("sddt_fit_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  int Run(const std::string& args) {
+    const std::string command = std::string(SDDT_CLI_PATH) + " " + args + " > " +
+                                (dir_ / "stdout").string() + " 2> " + (dir_ / "stderr").string();
+    const int status = std::system(command.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  std::string Read(const std::string& name) {
+    std::ifstream in(dir_ / name);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }
+  std::string Path(const std::string& name) { return (dir_ / name).string(); }
+  std::filesystem::path dir_;
+};
+
+TEST_F(FitCli, FitsWritesAModelAndEvaluatesIt) {
+  WriteSketchCsv(Ellipse(3.0, 2.0, 120), Path("ellipse.csv"));
+  ASSERT_EQ(Run("fit " + Path("ellipse.csv") +
+                " --solver lbfgs-smooth --blocks 3 --width 8 --depth 1 --fourier 2 --samples 64 "
+                "--cycle-samples 64 --max-iterations 150 -o " + Path("model.json") +
+                " --summary " + Path("summary.json")),
+            0)
+      << Read("stderr");
+  EXPECT_TRUE(std::filesystem::exists(Path("model.json")));
+  EXPECT_NE(Read("stdout").find("sddt fit: lbfgs-smooth"), std::string::npos);
+  EXPECT_NE(Read("summary.json").find("\"hausdorff_normalised\""), std::string::npos);
+  ASSERT_EQ(Run("eval " + Path("model.json") + " " + Path("ellipse.csv") + " --json"), 0)
+      << Read("stderr");
+  EXPECT_NE(Read("stdout").find("\"witness_cycle\""), std::string::npos);
+}
+
+TEST_F(FitCli, RefusesAnInadmissibleSketchWithExitThree) {
+  WriteSketchCsv(testing::FigureEight(100), Path("eight.csv"));
+  EXPECT_EQ(Run("fit " + Path("eight.csv") + " -o " + Path("model.json")), 3);
+  EXPECT_FALSE(std::filesystem::exists(Path("model.json")));
+  EXPECT_NE(Read("stderr").find("not simple"), std::string::npos) << Read("stderr");
+}
+
+TEST_F(FitCli, AFailedSolverLeavesNoModel) {
+  WriteSketchCsv(Ellipse(3.0, 2.0, 120), Path("ellipse.csv"));
+  // SLSQP's dense quasi-Newton matrix is refused for a network this size.
+  EXPECT_EQ(Run("fit " + Path("ellipse.csv") +
+                " --solver nlopt-slsqp --blocks 16 --width 64 --depth 2 -o " + Path("model.json")),
+            1)
+      << Read("stderr");
+  EXPECT_FALSE(std::filesystem::exists(Path("model.json")));
+  EXPECT_NE(Read("stderr").find("FAILURE"), std::string::npos) << Read("stderr");
+}
+
+TEST_F(FitCli, UsageErrorsExitTwo) {
+  EXPECT_EQ(Run("fit"), 2);
+  EXPECT_EQ(Run("fit x.csv -o m.json --blocks 0"), 2);
+}
+
+}  // namespace
+}  // namespace sddt
