@@ -36,6 +36,9 @@ using Epick = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Epeck = CGAL::Exact_predicates_exact_constructions_kernel;
 constexpr double kPi = 3.14159265358979323846;
 constexpr size_t kMaxReportedCrossings = 100;
+// A scribble can cross itself O(n^2) times; past this many locations the search stops
+// constructing intersections and the count becomes a lower bound.
+constexpr size_t kMaxCrossingLocations = 2000;
 
 std::string Num(double v) {
   char buf[64];
@@ -43,7 +46,11 @@ std::string Num(double v) {
   return buf;
 }
 std::string Pt(const Eigen::Vector2d& p) { return "(" + Num(p.x()) + ", " + Num(p.y()) + ")"; }
-std::string Percent(double fraction) { return Num(100.0 * fraction) + "%"; }
+std::string Percent(double fraction) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3g%%", 100.0 * fraction);
+  return buf;
+}
 
 double Diagonal(const Eigen::Matrix2Xd& p) {
   return (p.rowwise().maxCoeff() - p.rowwise().minCoeff()).norm();
@@ -52,7 +59,8 @@ double Diagonal(const Eigen::Matrix2Xd& p) {
 // Crossings and touchings of the polyline's segments (closed: the last joins the first), found
 // from the pairs of segments whose bounding boxes meet, with exact intersections. Each location is
 // reported once per pair of distinct passes of the curve through it.
-std::vector<Crossing> FindCrossings(const Eigen::Matrix2Xd& p, bool closed, size_t* total) {
+std::vector<Crossing> FindCrossings(const Eigen::Matrix2Xd& p, bool closed, size_t* total,
+                                    bool* truncated) {
   const int m = static_cast<int>(p.cols());
   const int num_segments = closed ? m : m - 1;
   std::vector<Epeck::Point_2> v;
@@ -79,6 +87,10 @@ std::vector<Crossing> FindCrossings(const Eigen::Matrix2Xd& p, bool closed, size
     s.insert(j);
   };
   CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& a, const Box& b) {
+    if (at.size() >= kMaxCrossingLocations) {
+      *truncated = true;
+      return;
+    }
     const int i = a.info(), j = b.info();
     const auto& si = segments[static_cast<size_t>(i)];
     const auto& sj = segments[static_cast<size_t>(j)];
@@ -99,7 +111,6 @@ std::vector<Crossing> FindCrossings(const Eigen::Matrix2Xd& p, bool closed, size
     }
   });
   std::vector<Crossing> crossings;
-  *total = 0;
   for (const auto& [x, through] : at) {
     // Passes of the curve through x: a pass through a vertex consists of the two segments meeting
     // there and is named by the segment ending at the vertex.
@@ -339,9 +350,10 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
   for (int k = 0; k < m; ++k) vertices.emplace_back(p(0, k), p(1, k));
   const bool polygon_simple = CGAL::Polygon_2<Epick>(vertices.begin(), vertices.end()).is_simple();
   size_t total = 0;
+  bool truncated = false;
   if (!polygon_simple || !report.closed) {
     // Map segment names back to the caller's point indices.
-    report.crossings = FindCrossings(p, report.closed, &total);
+    report.crossings = FindCrossings(p, report.closed, &total, &truncated);
     for (Crossing& c : report.crossings) {
       c.segment_i = static_cast<int>(kept[static_cast<size_t>(c.segment_i)]);
       c.segment_j = static_cast<int>(kept[static_cast<size_t>(c.segment_j)]);
@@ -354,10 +366,10 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
   } else if (!report.crossings.empty()) {
     const Crossing& c = report.crossings.front();
     report.errors.push_back(
-        "not simple: " + std::to_string(total) + " self-intersection" + (total == 1 ? "" : "s") +
-        " (crossings or touchings); " + (c.touching ? "touching" : "crossing") + " at " +
-        Pt(c.point) + " between segments " + std::to_string(c.segment_i) + " and " +
-        std::to_string(c.segment_j) +
+        "not simple: " + std::string(truncated ? "at least " : "") + std::to_string(total) +
+        " self-intersection" + (total == 1 ? "" : "s") + " (crossings or touchings); " +
+        (c.touching ? "touching" : "crossing") + " at " + Pt(c.point) + " between segments " +
+        std::to_string(c.segment_i) + " and " + std::to_string(c.segment_j) +
         (total > report.crossings.size()
              ? "; the first " + std::to_string(report.crossings.size()) + " are listed"
              : ""));

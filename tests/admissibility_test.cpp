@@ -275,6 +275,15 @@ TEST(Admissibility, CornerAndNeckWarnings) {
       HasText(CheckAdmissibility(ResampleByArcLength(slab, 400), no_necks).warnings, "neck"));
 }
 
+TEST(Admissibility, ScribbleIsRefusedQuickly) {
+  // Random points: O(n^2) crossings. The report lists the first 100 and counts a lower bound.
+  const AdmissibilityReport r = CheckAdmissibility(testing::BoxPoints(3000, 0.0, 1.0, 5));
+  EXPECT_FALSE(r.admissible);
+  EXPECT_FALSE(r.simple);
+  EXPECT_EQ(r.crossings.size(), 100u);
+  EXPECT_TRUE(HasText(r.errors, "at least")) << Joined(r.errors);
+}
+
 TEST(Admissibility, OptionsAreValidated) {
   std::string why;
   EXPECT_TRUE(AdmissibilityOptions().IsValid(&why));

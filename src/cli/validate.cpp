@@ -7,9 +7,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
+#include "cli/sketch_input.hpp"
 #include "sddt/admissibility.hpp"
 #include "sddt/error.hpp"
-#include "sddt/sketch.hpp"
 
 namespace sddt::cli {
 namespace {
@@ -24,7 +24,9 @@ Command SetupValidate(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "validate",
       "Check that a sketch (CSV x,y or JSON {\"points\": ...}) is a simple closed curve");
-  sub->add_option("SKETCH", options->sketch, "Sketch file (CSV or JSON)")->required();
+  sub->add_option("SKETCH", options->sketch,
+                  "Sketch file (CSV or JSON points), scene JSON or silhouette image")
+      ->required();
   sub->add_flag("--json", options->json, "Print the report as JSON");
   sub->add_option("--max-gap", options->admissibility.max_gap_fraction,
                   "Largest gap between the last and first point closed automatically, as a "
@@ -44,16 +46,17 @@ Command SetupValidate(CLI::App& app) {
       "Exit status: 0 admissible (possibly after the reported clean-up), 3 inadmissible, "
       "1 unreadable file.");
   return {sub, [options]() {
-            const Sketch sketch = ReadSketch(options->sketch);
-            AdmissibilityReport report = CheckAdmissibility(sketch.points, options->admissibility);
-            report.warnings.insert(report.warnings.begin(), sketch.notes.begin(),
-                                   sketch.notes.end());
+            const SketchInput input = LoadSketchInput(options->sketch);
+            AdmissibilityReport report = CheckAdmissibility(input.points, options->admissibility);
+            // What the reader did (duplicates removed, outline extracted, pixels projected).
+            report.warnings.insert(report.warnings.begin(), input.notes.begin(), input.notes.end());
             if (options->json) {
               nlohmann::ordered_json j = nlohmann::ordered_json::parse(report.ToJson());
-              j["source"] = sketch.source;
+              j["source"] = options->sketch;
+              j["input"] = input.kind;
               std::cout << j.dump(2) << "\n";
             } else {
-              std::cout << sketch.source << "\n" << report.ToText();
+              std::cout << options->sketch << " (" << input.kind << ")\n" << report.ToText();
             }
             return report.admissible ? kExitOk : kExitInadmissible;
           }};
