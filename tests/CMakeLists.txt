@@ -13,3 +13,8 @@ target_link_libraries(sddt_tests PRIVATE sddt GTest::gtest GTest::gtest_main nlo
 target_include_directories(sddt_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(sddt_tests sddt_cli)
 gtest_discover_tests(sddt_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
+# The interactive sketch window driven under Xvfb with xdotool (skipped when they are missing).
+add_test(NAME sketch_window
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sketch_window_test.sh $<TARGET_FILE:sddt_cli>)
+set_tests_properties(sketch_window PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -1,0 +1,48 @@
+// sddt overlay MODEL --scene SCENE -o OUT.png [--image IMG]: the learned cycle and a rollout
+// projected into the scene's camera image (cv::projectPoints, distortion included) over the
+// user's sketch, so the user sees what the robot will do from the view they drew on.
+#include <iostream>
+#include <memory>
+
+#include "cli/command.hpp"
+#include "sddt/plot.hpp"
+
+namespace sddt::cli {
+namespace {
+
+Command SetupOverlay(CLI::App& app) {
+  struct Options {
+    std::string model, scene, output, image, camera;
+    OverlayOptions overlay;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "overlay", "Draw the learned cycle and a rollout into the camera image of a scene");
+  sub->add_option("MODEL", o->model, "Model file (its X_WS places the cycle in the world)")
+      ->required();
+  sub->add_option("--scene", o->scene, "Scene JSON (camera, plane, the sketch's pixels)")
+      ->required();
+  sub->add_option("-o,--output", o->output, "Image to write (PNG)")->required();
+  sub->add_option("--image", o->image, "Camera image to draw on (the camera's size)");
+  sub->add_option("--camera", o->camera, "Camera file replacing the scene's intrinsics");
+  sub->add_option("--rollout-periods", o->overlay.rollout_periods,
+                  "Duration of the rollout in periods (0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  return {sub, [o]() {
+            const Model model = LoadModel(o->model);
+            const Scene scene =
+                o->camera.empty() ? ReadScene(o->scene) : ReadScene(o->scene, o->camera);
+            std::optional<Image> background;
+            if (!o->image.empty()) background = ReadImage(o->image);
+            const Image image = RenderOverlay(model, scene, background, o->overlay);
+            WriteImage(image, o->output);
+            std::cout << "wrote " << o->output << " (" << image.width << "x" << image.height
+                      << ")\n";
+            return static_cast<int>(kExitOk);
+          }};
+}
+
+}  // namespace
+SDDT_REGISTER_COMMAND(overlay, SetupOverlay);
+}  // namespace sddt::cli

@@ -1,0 +1,59 @@
+// sddt sketch --scene SCENE [--image IMG] [-o DIR]: the interactive sketch window. Draw a closed
+// stroke on the camera image; Enter projects it onto the scene's plane, validates and fits it
+// (a short fit), and overlays the learned cycle; `s` saves DIR/sketch.csv (surface units),
+// DIR/model.json and DIR/overlay.png; `r` restarts; Esc quits.
+#include <iostream>
+#include <memory>
+
+#include "cli/command.hpp"
+#include "sddt/plot.hpp"
+
+namespace sddt::cli {
+namespace {
+
+Command SetupSketch(CLI::App& app) {
+  struct Options {
+    std::string scene, image, output = ".", camera;
+    SketchWindowOptions window;
+    bool quiet = false;
+  };
+  auto o = std::make_shared<Options>();
+  // Short by default: the user waits in front of the window.
+  o->window.fit.max_time_in_seconds = 20.0;
+  o->window.fit.architecture.blocks = 6;
+  o->window.fit.architecture.width = 24;
+  CLI::App* sub = app.add_subcommand(
+      "sketch", "Interactive window: draw a closed stroke on the camera image and fit it");
+  sub->add_option("--scene", o->scene, "Scene JSON (camera and plane; its pixels are ignored)")
+      ->required();
+  sub->add_option("--image", o->image, "Camera image to draw on (the camera's size)");
+  sub->add_option("--camera", o->camera, "Camera file replacing the scene's intrinsics");
+  sub->add_option("-o,--output", o->output, "Directory for sketch.csv, model.json, overlay.png")
+      ->capture_default_str();
+  sub->add_option("--max-time", o->window.fit.max_time_in_seconds, "Fit time budget, seconds")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--solver", o->window.fit.solver, "Fit solver (see sddt fit --help)")
+      ->capture_default_str();
+  sub->add_option("--blocks", o->window.fit.architecture.blocks, "Coupling blocks")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  sub->add_option("--width", o->window.fit.architecture.width, "Hidden units per subnet layer")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  sub->add_option("--seed", o->window.fit.seed, "Seed of the initial weights")
+      ->capture_default_str();
+  sub->add_flag("-q,--quiet", o->quiet, "No status lines on stdout");
+  return {sub, [o]() {
+            SketchWindowOptions window = o->window;
+            window.scene = o->camera.empty() ? ReadScene(o->scene) : ReadScene(o->scene, o->camera);
+            if (!o->image.empty()) window.image = ReadImage(o->image);
+            window.output_dir = o->output;
+            window.verbose = !o->quiet;
+            return RunSketchWindow(window);
+          }};
+}
+
+}  // namespace
+SDDT_REGISTER_COMMAND(sketch, SetupSketch);
+}  // namespace sddt::cli
