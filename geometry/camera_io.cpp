@@ -5,12 +5,16 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
 #include <vector>
 
+#include <boost/property_tree/ptree.hpp>
+#include <boost/property_tree/xml_parser.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
@@ -291,7 +295,24 @@ cv::FileNode FirstOf(const cv::FileNode& root, std::initializer_list<const char*
   return cv::FileNode();
 }
 
+// OpenCV's YAML/XML parsers read the buffer as a C string and crash on some embedded control
+// bytes (found by fuzzing); no calibration file contains them, so refuse them up front.
+void RejectControlBytes(const std::string& text, const std::string& name) {
+  int line = 1;
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte == '\n') ++line;
+    if ((byte < 0x20 && byte != '\n' && byte != '\r' && byte != '\t') || byte == 0x7f) {
+      char code[8];
+      std::snprintf(code, sizeof code, "0x%02x", byte);
+      throw InputError(name + ": line " + std::to_string(line) + ": unexpected control byte " +
+                       code);
+    }
+  }
+}
+
 PinholeCamera ReadCameraFileStorage(const std::string& text, const std::string& name, bool yaml) {
+  RejectControlBytes(text, name);
   std::string contents = text;
   int line_offset = 0;
   if (yaml) {
@@ -357,8 +378,133 @@ PinholeCamera ReadCameraFileStorage(const std::string& text, const std::string& 
       if (rows > 1 && cols > 1) throw InputError(name + ": " + key + ": expected a vector");
       camera.dist = Distortion(Eigen::Map<const Eigen::VectorXd>(d.data(), d.size()), name, key);
     }
+  } catch (const Error&) {
+    throw;
   } catch (const cv::Exception& e) {
     throw InputError(name + ": " + FileStorageMessage(e, line_offset));
+  } catch (const std::exception& e) {
+    // OpenCV's parser lets a few std exceptions through on malformed input (found by fuzzing,
+    // e.g. std::length_error on a stray byte after "rows:").
+    throw InputError(name + ": cannot parse as " + (yaml ? "YAML" : "XML") + " (" + e.what() + ")");
+  }
+  CheckCamera(camera, name, "");
+  return camera;
+}
+
+// ---------------------------------------------------------------------------------------------
+// OpenCV XML through Boost.PropertyTree: cv::FileStorage's XML parser dereferences a null pointer
+// on some malformed files (found by fuzzing: `<?xml vn= ` then the end of the file), and a reader
+// of user files must not crash. The layout is cv::FileStorage's: <opencv_storage> holding one
+// element per field, matrices as <rows>, <cols>, <dt>, <data> with whitespace-separated numbers.
+
+std::vector<double> XmlNumbers(const boost::property_tree::ptree& node, const std::string& name,
+                               const std::string& where) {
+  std::istringstream in(node.get_value<std::string>());
+  std::vector<double> values;
+  std::string token;
+  while (in >> token) {
+    char* end = nullptr;
+    const double value = std::strtod(token.c_str(), &end);
+    if (end != token.c_str() + token.size() || !std::isfinite(value)) {
+      throw InputError(name + ": " + where + "[" + std::to_string(values.size()) +
+                       "]: expected a finite number, got '" + token.substr(0, 40) + "'");
+    }
+    values.push_back(value);
+  }
+  return values;
+}
+
+int XmlPositiveInteger(const boost::property_tree::ptree& node, const std::string& name,
+                       const std::string& where) {
+  const std::vector<double> v = XmlNumbers(node, name, where);
+  if (v.size() != 1 || !(v[0] >= 1 && v[0] <= 1e9) || v[0] != std::floor(v[0])) {
+    throw InputError(name + ": " + where + ": expected a positive integer");
+  }
+  return static_cast<int>(v[0]);
+}
+
+const boost::property_tree::ptree* XmlFirstOf(const boost::property_tree::ptree& root,
+                                              std::initializer_list<const char*> keys,
+                                              std::string* found) {
+  for (const char* key : keys) {
+    if (const auto child = root.get_child_optional(key)) {
+      *found = key;
+      return &*child;
+    }
+  }
+  *found = *keys.begin();
+  return nullptr;
+}
+
+std::vector<double> XmlMatrixData(const boost::property_tree::ptree& node, const std::string& name,
+                                  const std::string& where, int* rows, int* cols) {
+  *rows = -1;
+  *cols = -1;
+  if (!node.get_child_optional("data")) return XmlNumbers(node, name, where);
+  if (const auto r = node.get_child_optional("rows"))
+    *rows = XmlPositiveInteger(*r, name, where + ".rows");
+  if (const auto c = node.get_child_optional("cols"))
+    *cols = XmlPositiveInteger(*c, name, where + ".cols");
+  const std::vector<double> values = XmlNumbers(node.get_child("data"), name, where + ".data");
+  if (*rows > 0 && *cols > 0 &&
+      static_cast<double>(*rows) * *cols != static_cast<double>(values.size())) {
+    throw InputError(name + ": " + where +
+                     ".data: expected rows x cols = " + std::to_string(*rows) + "x" +
+                     std::to_string(*cols) + " numbers, got " + std::to_string(values.size()));
+  }
+  return values;
+}
+
+PinholeCamera ReadCameraXml(const std::string& text, const std::string& name) {
+  namespace pt = boost::property_tree;
+  pt::ptree tree;
+  try {
+    std::istringstream in(text);
+    pt::read_xml(in, tree);
+  } catch (const pt::xml_parser_error& e) {
+    throw InputError(name + ": line " + std::to_string(std::max<unsigned long>(1, e.line())) +
+                     ": " + e.message());
+  } catch (const pt::ptree_error& e) {
+    throw InputError(name + ": cannot parse as XML (" + std::string(e.what()) + ")");
+  }
+  const auto storage = tree.get_child_optional("opencv_storage");
+  if (!storage)
+    throw InputError(name + ": expected an <opencv_storage> root element (cv::FileStorage XML)");
+  const pt::ptree& root = *storage;
+  PinholeCamera camera;
+  std::string key;
+  if (const pt::ptree* width = XmlFirstOf(root, {"image_width", "width"}, &key)) {
+    camera.width = XmlPositiveInteger(*width, name, key);
+    const pt::ptree* height = XmlFirstOf(root, {"image_height", "height"}, &key);
+    if (height == nullptr) throw InputError(name + ": image_height: missing");
+    camera.height = XmlPositiveInteger(*height, name, key);
+  } else if (const pt::ptree* resolution = XmlFirstOf(root, {"cameraResolution"}, &key)) {
+    int rows, cols;
+    const std::vector<double> wh = XmlMatrixData(*resolution, name, key, &rows, &cols);
+    if (wh.size() != 2) throw InputError(name + ": cameraResolution: expected [width, height]");
+    for (int i = 0; i < 2; ++i) {
+      if (!(wh[i] >= 1 && wh[i] <= 1e9) || wh[i] != std::floor(wh[i])) {
+        throw InputError(name + ": cameraResolution: expected two positive integers");
+      }
+    }
+    camera.width = static_cast<int>(wh[0]);
+    camera.height = static_cast<int>(wh[1]);
+  } else {
+    throw InputError(name + ": image_width: missing");
+  }
+  const pt::ptree* k_node = XmlFirstOf(root, {"camera_matrix", "cameraMatrix", "K"}, &key);
+  if (k_node == nullptr) throw InputError(name + ": camera_matrix: missing");
+  int rows, cols;
+  const std::vector<double> k = XmlMatrixData(*k_node, name, key, &rows, &cols);
+  if (k.size() != 9 || (rows > 0 && rows != 3) || (cols > 0 && cols != 3)) {
+    throw InputError(name + ": " + key + ": expected a 3x3 matrix (rows: 3, cols: 3, 9 numbers)");
+  }
+  for (int i = 0; i < 9; ++i) camera.K(i / 3, i % 3) = k[i];
+  if (const pt::ptree* d_node =
+          XmlFirstOf(root, {"distortion_coefficients", "dist_coeffs", "distCoeffs", "D"}, &key)) {
+    const std::vector<double> d = XmlMatrixData(*d_node, name, key, &rows, &cols);
+    if (rows > 1 && cols > 1) throw InputError(name + ": " + key + ": expected a vector");
+    camera.dist = Distortion(Eigen::Map<const Eigen::VectorXd>(d.data(), d.size()), name, key);
   }
   CheckCamera(camera, name, "");
   return camera;
@@ -394,7 +540,7 @@ PinholeCamera ReadCameraText(const std::string& text, const std::string& name,
     case CameraFileFormat::kOpenCvYaml:
       return ReadCameraFileStorage(text, name, /*yaml=*/true);
     case CameraFileFormat::kOpenCvXml:
-      return ReadCameraFileStorage(text, name, /*yaml=*/false);
+      return ReadCameraXml(text, name);
     case CameraFileFormat::kAuto:
       break;
   }

@@ -10,10 +10,12 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "fuzz/fuzz_bodies.hpp"
 #include "sddt/camera.hpp"
 #include "sddt/error.hpp"
 #include "sddt/projector.hpp"
@@ -215,9 +217,34 @@ TEST(CameraIo, JsonCameraFileAndAliases) {
   EXPECT_EQ(CameraError(nonzero, "calib.yml"),
             "calib.yml: dist_coeffs[7]: only OpenCV's 5-coefficient model [k1, k2, p1, p2, k3] is "
             "supported; the higher-order coefficients must be 0");
-  EXPECT_NE(CameraError("<?xml version=\"1.0\"?>\n<opencv_storage>\n<a>1</b>\n", "c.xml")
-                .find("c.xml: line 3"),
-            std::string::npos);
+  const std::string xml_error =
+      CameraError("<?xml version=\"1.0\"?>\n<opencv_storage>\n<a>1</b>\n", "c.xml");
+  EXPECT_EQ(xml_error, "c.xml: line 4: unexpected end of data");  // a truncated file
+}
+
+// Every fuzz corpus file and every kept crash (tests/fuzz/regressions) through the fuzz targets'
+// bodies: a reader either succeeds with a valid result or throws sddt::Error.
+TEST(FuzzCorpus, ReplaysWithoutCrashing) {
+  const std::filesystem::path fuzz = std::filesystem::path(SDDT_SOURCE_DIR) / "tests" / "fuzz";
+  int replayed = 0;
+  for (const char* top : {"corpus", "regressions"}) {
+    for (const char* target : {"scene", "camera", "sketch"}) {
+      const std::filesystem::path dir = fuzz / top / target;
+      if (!std::filesystem::is_directory(dir)) continue;
+      for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+        const std::string bytes = Slurp(entry.path().string());
+        const auto* data = reinterpret_cast<const std::uint8_t*>(bytes.data());
+        SCOPED_TRACE(entry.path().string());
+        if (std::string(target) == "scene") fuzz::FuzzScene(data, bytes.size());
+        if (std::string(target) == "camera") fuzz::FuzzCamera(data, bytes.size());
+#ifdef SDDT_FUZZ_HAVE_SKETCH
+        if (std::string(target) == "sketch") fuzz::FuzzSketch(data, bytes.size());
+#endif
+        ++replayed;
+      }
+    }
+  }
+  EXPECT_GE(replayed, 10);
 }
 
 }  // namespace
