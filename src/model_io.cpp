@@ -14,7 +14,8 @@
 namespace sddt {
 namespace {
 
-using Json = nlohmann::json;
+// Ordered, so provenance keeps the key order it was written with.
+using Json = nlohmann::ordered_json;
 using OrderedJson = nlohmann::ordered_json;
 
 constexpr const char* kFormatName = "sddt-model";

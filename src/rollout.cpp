@@ -57,8 +57,10 @@ std::vector<Trajectory> RolloutImpl(const VectorField& field, const Eigen::Matri
     State x = {starts(0, j), starts(1, j), starts(2, j)};
     if (!Finite(x)) ThrowNonFinite(j, 0.0);
     Eigen::Index k = 0;
+    double last_time = 0.0;
     const auto observe = [&](const State& s, double t) {
       if (!Finite(s)) ThrowNonFinite(j, t);
+      last_time = t;
       if (k < num_samples) trajectory.x.col(k++) = Eigen::Vector3d(s[0], s[1], s[2]);
     };
     try {
@@ -79,7 +81,8 @@ std::vector<Trajectory> RolloutImpl(const VectorField& field, const Eigen::Matri
       throw;
     } catch (const std::exception& e) {
       std::ostringstream message;
-      message << "rollout: trajectory " << j << ": integrator failed: " << e.what();
+      message << "rollout: trajectory " << j << ": integrator failed after t = " << last_time
+              << ": " << e.what();
       throw Error(message.str());
     }
     if (k != num_samples) {

@@ -1,0 +1,222 @@
+// The core subcommands end to end through the real `sddt` program: init -> info -> rollout ->
+// cycle, their output formats, and the exit codes for bad files (1) and usage errors (2).
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include "sddt/model.hpp"
+#include "sddt/policy.hpp"
+#include "sddt/rollout.hpp"
+
+namespace sddt {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+class CliCore : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("sddt_cli_core_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+
+  static std::string Read(const std::string& path) {
+    std::ifstream in(path);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  Result Run(const std::string& args) const {
+    const std::string out = Path("stdout.txt"), err = Path("stderr.txt");
+    const std::string command =
+        std::string("'") + SDDT_CLI_PATH + "' " + args + " >'" + out + "' 2>'" + err + "'";
+    const int status = std::system(command.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = Read(out);
+    r.err = Read(err);
+    return r;
+  }
+
+  static std::vector<std::vector<double>> ReadCsv(const std::string& path, std::string* header) {
+    std::ifstream in(path);
+    std::getline(in, *header);
+    std::vector<std::vector<double>> rows;
+    std::string line;
+    while (std::getline(in, line)) {
+      std::vector<double> row;
+      std::istringstream fields(line);
+      std::string field;
+      while (std::getline(fields, field, ',')) row.push_back(std::stod(field));
+      rows.push_back(row);
+    }
+    return rows;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(CliCore, InitInfoRolloutCycle) {
+  const std::string model = Path("model.json");
+  Result r = Run("init --radius 2 --centre 1,1 --blocks 2 --width 8 -o '" + model + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+
+  r = Run("info '" + model + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("2 blocks"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("verdict: consistent"), std::string::npos) << r.out;
+
+  r = Run("info '" + model + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json info = nlohmann::json::parse(r.out);
+  const Model loaded = LoadModel(model);
+  EXPECT_EQ(info["parameter_count"].get<long>(), loaded.parameters.size());
+  EXPECT_EQ(info["architecture"]["blocks"], 2);
+  EXPECT_EQ(info["normalisation"]["scale"], 2.0);
+  EXPECT_TRUE(info["floquet"]["consistent"].get<bool>());
+  EXPECT_NEAR(info["floquet"]["numerical"][0].get<double>(), 1.0, 1e-6);
+
+  const std::string traj = Path("traj.csv");
+  r = Run("rollout '" + model + "' --start 3,0.5,1 --start -1.5,0,2 --duration 2 --dt 0.1 -o '" +
+          traj + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::string header;
+  auto rows = ReadCsv(traj, &header);
+  EXPECT_EQ(header, "traj,t,x,y,z");
+  ASSERT_EQ(rows.size(), 2u * 21u);
+  EXPECT_EQ(rows[0], (std::vector<double>{0, 0, 3, 0.5, 1}));
+  EXPECT_EQ(rows[21], (std::vector<double>{1, 0, -1.5, 0, 2}));
+  EXPECT_EQ(rows[20][0], 0.0);
+  EXPECT_EQ(rows[20][1], 2.0);
+  // The library gives the same numbers.
+  RolloutOptions options;
+  options.duration = 2.0;
+  options.dt = 0.1;
+  const Trajectory expected =
+      Rollout(Policy(loaded), Eigen::Matrix3Xd(Eigen::Vector3d(3, 0.5, 1)), options)[0];
+  for (int k = 0; k <= 20; ++k) {
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(rows[k][2 + i], expected.x(i, k), 1e-14);
+  }
+
+  r = Run("rollout '" + model + "' --start 3,0.5,1 --duration 1 --method dopri5 -o '" + traj + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  rows = ReadCsv(traj, &header);
+  EXPECT_EQ(rows.size(), 101u);
+
+  const std::string cycle = Path("cycle.csv");
+  r = Run("cycle '" + model + "' --samples 50 -o '" + cycle + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  rows = ReadCsv(cycle, &header);
+  EXPECT_EQ(header, "x,y");
+  ASSERT_EQ(rows.size(), 50u);
+  for (const auto& row : rows) {
+    ASSERT_EQ(row.size(), 2u);
+    EXPECT_NEAR(std::hypot(row[0] - 1.0, row[1] - 1.0), 2.0, 1e-12);
+  }
+  EXPECT_NEAR(rows[0][0], 3.0, 1e-12);
+  EXPECT_NEAR(rows[0][1], 1.0, 1e-12);
+  // No temporary files are left next to the outputs.
+  for (const auto& entry : fs::directory_iterator(dir_)) {
+    EXPECT_EQ(entry.path().string().find(".tmp"), std::string::npos) << entry.path();
+  }
+}
+
+TEST_F(CliCore, WorldStartsGoThroughTheSurfaceFrame) {
+  Model model = Model::Identity(1.0);
+  model.X_WS.linear() = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  model.X_WS.translation() = Eigen::Vector3d(0.0, 1.0, 0.0);
+  const std::string path = Path("model.json");
+  SaveModel(model, path);
+  const Eigen::Vector3d p_W = model.X_WS * Eigen::Vector3d(2.0, 0.5, 0.0);
+  std::ostringstream start;
+  start.precision(17);
+  start << p_W.x() << "," << p_W.y() << "," << p_W.z();
+  const std::string traj = Path("traj.csv");
+  const Result r = Run("rollout '" + path + "' --world --start=" + start.str() +
+                       " --duration 1 -o '" + traj + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::string header;
+  const auto rows = ReadCsv(traj, &header);
+  ASSERT_EQ(rows.size(), 101u);
+  RolloutOptions options;
+  options.duration = 1.0;
+  const Trajectory surface =
+      Rollout(Policy(model), Eigen::Matrix3Xd(Eigen::Vector3d(2.0, 0.5, 0.0)), options)[0];
+  const Eigen::Vector3d end_W = model.X_WS * Eigen::Vector3d(surface.x.col(100));
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(rows[100][2 + i], end_W[i], 1e-12);
+}
+
+TEST_F(CliCore, BadFilesExitOne) {
+  const std::string bad = Path("bad.json");
+  std::ofstream(bad) << "{\"format\": \"sddt-model\", \"version\": 7}";
+  for (const std::string& command :
+       {"info '" + bad + "'", "cycle '" + bad + "' -o '" + Path("c.csv") + "'",
+        "rollout '" + bad + "' --start 1,0,0 --duration 1 -o '" + Path("t.csv") + "'"}) {
+    const Result r = Run(command);
+    EXPECT_EQ(r.code, 1) << command;
+    EXPECT_NE(r.err.find("field 'version'"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(Path("c.csv")));
+  EXPECT_FALSE(fs::exists(Path("t.csv")));
+  std::ofstream(Path("text.json")) << "hello";
+  Result r = Run("info '" + Path("text.json") + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("not valid JSON"), std::string::npos) << r.err;
+  r = Run("info '" + Path("absent.json") + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("absent.json"), std::string::npos) << r.err;
+  // A model whose rollout diverges fails cleanly too (exit 1, no NaN in any file).
+  const std::string model = Path("model.json");
+  ASSERT_EQ(Run("init --radius 1 --blocks 1 --width 2 -o '" + model + "'").code, 0);
+  r = Run("rollout '" + model + "' --start 1000,0,0 --duration 1 --dt 0.5 -o '" + Path("t.csv") +
+          "'");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.err.find("non-finite"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(Path("t.csv")));
+}
+
+TEST_F(CliCore, UsageErrorsExitTwo) {
+  const std::string model = Path("model.json");
+  ASSERT_EQ(Run("init --radius 1 --blocks 1 --width 2 -o '" + model + "'").code, 0);
+  const std::string out = " -o '" + Path("t.csv") + "'";
+  for (const std::string& args :
+       {std::string("info"), "rollout '" + model + "' --start 1,0,0" + out,
+        "rollout '" + model + "' --start 1,0 --duration 1" + out,
+        "rollout '" + model + "' --start 1,0,zero --duration 1" + out,
+        "rollout '" + model + "' --start 1,0,0 --duration -1" + out,
+        "rollout '" + model + "' --start 1,0,0 --duration 1 --method euler" + out,
+        "rollout '" + model + "' --duration 1" + out, "cycle '" + model + "' --samples 0" + out,
+        "cycle '" + model + "'", "info '" + model + "' --no-such-flag"}) {
+    const Result r = Run(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+  }
+  EXPECT_FALSE(fs::exists(Path("t.csv")));
+  for (const char* sub : {"info", "rollout", "cycle", "init"}) {
+    const Result r = Run(std::string(sub) + " --help");
+    EXPECT_EQ(r.code, 0) << sub;
+    EXPECT_NE(r.out.find("--"), std::string::npos) << sub;
+  }
+}
+
+}  // namespace
+}  // namespace sddt

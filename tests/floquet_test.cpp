@@ -1,0 +1,109 @@
+// The stability certificate: the numerically computed Floquet multipliers of a learned cycle
+// equal the base system's analytic ones, for the identity and for random-weight INNs.
+#include "sddt/floquet.hpp"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "sddt/error.hpp"
+
+namespace sddt {
+namespace {
+
+Model RandomModel(std::uint64_t seed, const InnArchitecture& arch, double output_scale) {
+  Model model = Model::Identity(2.5, Eigen::Vector2d(-1.0, 3.0), arch);
+  CouplingInn inn(arch);
+  inn.Initialize(seed, output_scale);
+  model.parameters = inn.parameters();
+  return model;
+}
+
+InnArchitecture Architecture(int blocks, int width, int fourier) {
+  InnArchitecture a;
+  a.blocks = blocks;
+  a.width = width;
+  a.fourier_frequencies = fourier;
+  return a;
+}
+
+TEST(Floquet, IdentityModelHasTheBaseMultipliers) {
+  const Policy policy(Model::Identity(2.0, Eigen::Vector2d(1.0, 1.0)));
+  const FloquetReport report = ComputeFloquet(policy);
+  EXPECT_TRUE(report.consistent) << report.ToText();
+  EXPECT_NEAR(report.period, 2.0 * M_PI, 1e-15);
+  EXPECT_NEAR(report.numerical[0], 1.0, 1e-8);
+  EXPECT_NEAR(report.numerical[1], std::exp(-2.0 * M_PI), 1e-9);  // alpha = 1
+  EXPECT_NEAR(report.numerical[2], std::exp(-4.0 * M_PI), 1e-9);  // mu = 1
+  EXPECT_LT(report.max_exponent_error, 1e-6);
+  EXPECT_LT(report.closure_error, 1e-9);
+  EXPECT_NE(report.ToText().find("verdict: consistent"), std::string::npos);
+}
+
+struct FloquetCase {
+  std::uint64_t seed;
+  InnArchitecture architecture;
+  double output_scale;
+  double mu, alpha, angular_speed;
+  int direction;
+};
+
+class FloquetRandom : public ::testing::TestWithParam<FloquetCase> {};
+
+TEST_P(FloquetRandom, RandomWeightModelMatchesTheAnalyticMultipliers) {
+  const FloquetCase& c = GetParam();
+  Model model = RandomModel(c.seed, c.architecture, c.output_scale);
+  model.base.mu = c.mu;
+  model.base.alpha = c.alpha;
+  model.base.angular_speed = c.angular_speed;
+  model.base.direction = c.direction;
+  const Policy policy(model);
+  // The INN really bends the cycle: it is no longer a circle.
+  const Eigen::Matrix2Xd cycle = policy.LimitCycle(64);
+  const Eigen::VectorXd radii = (cycle.colwise() - model.normalisation.centre).colwise().norm();
+  ASSERT_GT(radii.maxCoeff() - radii.minCoeff(), 0.1 * model.normalisation.scale);
+
+  const FloquetReport report = ComputeFloquet(policy, 1e-4);
+  EXPECT_TRUE(report.consistent) << report.ToText();
+  EXPECT_LT(report.max_abs_error, 1e-4) << report.ToText();
+  EXPECT_LT(report.max_exponent_error, 1e-4) << report.ToText();
+  EXPECT_LT(report.closure_error, 1e-6);
+  const double T = 2.0 * M_PI / c.angular_speed;
+  EXPECT_NEAR(report.period, T, 1e-14);
+  // The analytic column is the base system's, sorted descending.
+  Eigen::Vector3d analytic(1.0, std::exp(-2.0 * c.mu * T), std::exp(-c.alpha * T));
+  std::sort(analytic.data(), analytic.data() + 3, std::greater<double>());
+  EXPECT_LT((report.analytic - analytic).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Models, FloquetRandom,
+    ::testing::Values(FloquetCase{1, Architecture(4, 16, 0), 0.3, 1.0, 1.0, 1.0, 1},
+                      FloquetCase{2, Architecture(4, 16, 2), 0.3, 0.5, 2.0, 1.5, -1},
+                      FloquetCase{3, Architecture(8, 32, 0), 0.3, 1.0, 1.0, 1.0, 1}));
+
+TEST(Floquet, FlagsMultipliersThatDisagree) {
+  const Policy policy(RandomModel(4, Architecture(4, 16, 0), 0.3));
+  // Ten RK4 steps per period cannot resolve the contraction: the numbers disagree.
+  FloquetOptions coarse;
+  coarse.steps_per_period = 10;
+  const FloquetReport report = ComputeFloquet(policy, 1e-4, coarse);
+  EXPECT_FALSE(report.consistent) << report.ToText();
+  EXPECT_NE(report.ToText().find("INCONSISTENT"), std::string::npos);
+  // A default report is not a pass.
+  EXPECT_FALSE(FloquetReport().consistent);
+}
+
+TEST(Floquet, RejectsBadOptions) {
+  const Policy policy(Model::Identity(1.0));
+  EXPECT_THROW(ComputeFloquet(policy, 0.0), InputError);
+  FloquetOptions options;
+  options.steps_per_period = 2;
+  EXPECT_THROW(ComputeFloquet(policy, 1e-4, options), InputError);
+  options = FloquetOptions();
+  options.relative_step = -1.0;
+  EXPECT_THROW(ComputeFloquet(policy, 1e-4, options), InputError);
+}
+
+}  // namespace
+}  // namespace sddt
