@@ -231,6 +231,24 @@ TEST(Projector, FrontoParallelSketchIsTheImageScaledNotMirrored) {
   EXPECT_LE(p.surface_points.rowwise().mean().norm(), 1e-12);
 }
 
+// A wall to the camera's right (normal along x_C, seen edge-on in the image centre): the frame
+// falls back to image up for z_S and is still not mirrored.
+TEST(Projector, WallAlongTheViewingDirectionIsNotMirrored) {
+  Scene scene;
+  scene.camera = TestCamera(false);
+  scene.plane = Plane{Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(1, 0, 0)};
+  scene.pixels.resize(2, 32);
+  for (int i = 0; i < 32; ++i) {
+    const double t = 2 * kPi * i / 32;
+    scene.pixels.col(i) << 500 + 80 * std::cos(t), 240 - 60 * std::sin(t);  // ccw on screen
+  }
+  const Projection p = ProjectPixels(scene, DepthMode::kPlane);
+  EXPECT_TRUE(p.X_WS.linear().col(1).isApprox(Eigen::Vector3d::UnitX(), 1e-12));
+  EXPECT_TRUE(p.X_WS.linear().col(2).isApprox(-Eigen::Vector3d::UnitY(), 1e-12));
+  EXPECT_NEAR(p.X_WS.linear().determinant(), 1.0, 1e-12);
+  EXPECT_GT(SignedArea(p.surface_points), 0);
+}
+
 // --- errors ------------------------------------------------------------------------------------
 
 std::string ErrorOf(const Scene& scene, DepthMode mode) {

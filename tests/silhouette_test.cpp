@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -220,6 +221,50 @@ TEST(Silhouette, ClosingJoinsAndOpeningRemovesSpurs) {
   const Outline opened = ExtractSilhouette(dir.File("crack.png"), options);
   EXPECT_LT(opened.points.row(0).maxCoeff(), 230);  // a bump at the junction may remain
   EXPECT_NEAR(opened.area, 160.0 * 120.0, 400.0);
+}
+
+// A GIF frame (OpenCV 4.6's imread cannot decode GIF; the reader falls back to cv::VideoCapture).
+// The file is written by hand: a 2-colour GIF whose LZW stream restarts (clear code) every two
+// pixels, so every code stays 3 bits wide.
+TEST(Silhouette, ReadsTheFirstFrameOfAGif) {
+  TempDir dir;
+  const int w = 64, h = 48;
+  std::vector<int> codes;
+  for (int i = 0; i < w * h; i += 2) {
+    codes.push_back(4);  // clear
+    for (int k = i; k < i + 2; ++k) {
+      const double x = (k % w - 30) / 20.0, y = (k / w - 24) / 14.0;
+      codes.push_back(x * x + y * y <= 1 ? 1 : 0);  // colour 1 is black
+    }
+  }
+  codes.push_back(5);  // end
+  std::string lzw;
+  unsigned bits = 0, count = 0;
+  for (int code : codes) {
+    bits |= static_cast<unsigned>(code) << count;
+    count += 3;
+    for (; count >= 8; count -= 8, bits >>= 8) lzw.push_back(static_cast<char>(bits & 255));
+  }
+  if (count > 0) lzw.push_back(static_cast<char>(bits & 255));
+  std::string gif = "GIF89a";
+  const std::vector<int> header{w & 255, w >> 8, h & 255, h >> 8, 0x80, 0, 0,  // screen
+                                255, 255, 255, 0, 0, 0,                        // palette
+                                0x2c, 0, 0, 0, 0, w & 255, w >> 8, h & 255, h >> 8, 0,  // image
+                                2};  // LZW minimum code size
+  for (int v : header) {
+    gif.push_back(static_cast<char>(v));
+  }
+  for (std::size_t i = 0; i < lzw.size(); i += 255) {
+    const std::string block = lzw.substr(i, 255);
+    gif.push_back(static_cast<char>(block.size()));
+    gif += block;
+  }
+  gif += std::string("\0;", 2);
+  std::ofstream(dir.File("ellipse.gif"), std::ios::binary) << gif;
+  const Outline outline = ExtractSilhouette(dir.File("ellipse.gif"));
+  EXPECT_EQ(outline.width, w);
+  EXPECT_EQ(outline.height, h);
+  EXPECT_NEAR(outline.area, kPi * 20 * 14, 2 * kPi * 17);
 }
 
 }  // namespace
