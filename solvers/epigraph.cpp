@@ -76,6 +76,21 @@ Eigen::VectorXd EpigraphSubproblem::StartPoint() const {
   return z;
 }
 
+void EpigraphSubproblem::Bounds(double* lower, double* upper) const {
+  for (int j = 0; j < num_parameters_; ++j) {
+    lower[j] = x_base_[j] - theta_radius_;
+    upper[j] = x_base_[j] + theta_radius_;
+  }
+  for (std::size_t r = 0; r < live_.size(); ++r) {
+    if (phase_of_row_[r] < 0) continue;
+    const double phi = x_base_[num_parameters_ + live_[r]];
+    lower[phase_of_row_[r]] = phi - phase_radius_;
+    upper[phase_of_row_[r]] = phi + phase_radius_;
+  }
+  lower[tau_index()] = 0.0;
+  upper[tau_index()] = HUGE_VAL;
+}
+
 Eigen::VectorXd EpigraphSubproblem::FullVariables(const double* z) const {
   Eigen::VectorXd x = x_base_;
   x.head(num_parameters_) = Eigen::Map<const Eigen::VectorXd>(z, num_parameters_);
@@ -265,6 +280,8 @@ BackendResult SolveEpigraph(BackendContext& context, const Eigen::VectorXd& x0,
   const int round_iterations =
       options.round_iterations > 0 ? options.round_iterations : solver.default_round_iterations();
   std::vector<int> live;
+  double radius = options.trust_radius;
+  double phase_radius = options.phase_trust_radius;
   int round = 0, stalled = 0, failed_rounds = 0;
   bool converged = false, fatal = false;
   std::string stop_reason = "time limit";
@@ -306,6 +323,7 @@ BackendResult SolveEpigraph(BackendContext& context, const Eigen::VectorXd& x0,
     std::ostringstream stage;
     stage << solver.name() << " round " << round << " (" << live.size() << " live)";
     EpigraphSubproblem sub(context, tracker, x, live, max_term);
+    if (radius > 0.0) sub.SetTrustRadii(radius, phase_radius);
     EpigraphRoundOutcome outcome =
         solver.Solve(sub, budget, std::max(0.0, context.RemainingSeconds()), stage.str());
     tracker.iterations += outcome.iterations;
@@ -334,17 +352,26 @@ BackendResult SolveEpigraph(BackendContext& context, const Eigen::VectorXd& x0,
 
     if (outcome.termination == FitTermination::kFailure || !std::isfinite(merit_next) ||
         merit_next > merit_start) {
-      // A failed or worsening round: restart from the best point; give up after two in a row.
+      // A failed or worsening round: restart from the best point in a smaller trust region;
+      // give up after several in a row.
       ++failed_rounds;
       x = tracker.best_x;
-      if (failed_rounds >= 2) {
-        stop_reason = "two failed rounds (" + outcome.status + ")";
+      if (radius > 0.0) {
+        radius *= 0.25;
+        phase_radius = std::max(0.05, phase_radius * 0.5);
+      }
+      if (failed_rounds >= (radius > 0.0 ? 4 : 2)) {
+        stop_reason = "repeated failed rounds (" + outcome.status + ")";
         break;
       }
       continue;
     }
     failed_rounds = 0;
     x = x_next;
+    if (radius > 0.0) {
+      radius = std::min(options.max_trust_radius, 2.0 * radius);
+      phase_radius = std::min(1.5, 1.5 * phase_radius);
+    }
     if (outcome.termination == FitTermination::kConvergence && feasible) {
       converged = true;
       stop_reason = "converged: every term within tolerance of the epigraph level";
@@ -353,9 +380,11 @@ BackendResult SolveEpigraph(BackendContext& context, const Eigen::VectorXd& x0,
     const double improvement = (merit_start - merit_next) / std::max(merit_start, 1e-300);
     stalled = improvement < options.stall_tolerance ? stalled + 1 : 0;
     if (stalled >= options.stall_rounds) {
-      converged = feasible;
+      // No progress for several rounds: converged only if the backend says so and no term
+      // outside the live set exceeds the level.
+      converged = feasible && outcome.termination == FitTermination::kConvergence;
       stop_reason =
-          feasible ? "converged: progress stalled with every term feasible" : "progress stalled";
+          converged ? "converged: progress stalled with every term feasible" : "progress stalled";
       break;
     }
   }

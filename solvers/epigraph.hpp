@@ -11,6 +11,7 @@
 // whatever the sketch's fit quality (Ipopt's tolerances and MMA's step control are absolute).
 // The Lagrange multipliers of the scaled program are those of the unscaled one (the objective and
 // every constraint are divided by the same s), so they carry over from round to round.
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <string>
@@ -58,6 +59,13 @@ class EpigraphSubproblem {
 
   // z at x_base with tau = the largest live term / s (feasible).
   Eigen::VectorXd StartPoint() const;
+  // Box of the round (a trust region around x_base: theta and the live phases within the radii,
+  // tau >= 0); infinite radii give an unbounded round. HUGE_VAL marks a missing bound.
+  void SetTrustRadii(double theta_radius, double phase_radius) {
+    theta_radius_ = theta_radius;
+    phase_radius_ = phase_radius;
+  }
+  void Bounds(double* lower, double* upper) const;
   // The full problem variables x for z (x_base with theta and the live phases replaced).
   Eigen::VectorXd FullVariables(const double* z) const;
 
@@ -89,6 +97,7 @@ class EpigraphSubproblem {
   Eigen::VectorXd x_base_;
   std::vector<int> live_;
   double t_scale_;
+  double theta_radius_ = HUGE_VAL, phase_radius_ = HUGE_VAL;
   int num_parameters_ = 0, num_variables_ = 0, num_live_phases_ = 0;
   std::vector<int> phase_of_row_;  // per live row: its phase's index in z, or -1
 
@@ -136,6 +145,13 @@ struct EpigraphDriverOptions {
   double tolerance = 1e-6;        // relative feasibility of the non-live terms
   double stall_tolerance = 1e-4;  // relative improvement per round below which progress stalls
   int stall_rounds = 2;           // consecutive stalled rounds that end the solve
+  // Trust region on theta (max-norm) and on the live phases, per round. Without it the terms
+  // that are not live drift freely (the network has far more parameters than live rows): the
+  // radius doubles after a round that lowers the true objective and shrinks after one that does
+  // not. <= 0: no trust region.
+  double trust_radius = 0.1;
+  double phase_trust_radius = 0.5;
+  double max_trust_radius = 2.0;
 };
 
 // Re-assigns each sketch term's phase to the nearest of `samples` points of the learned cycle

@@ -46,9 +46,11 @@ class EpigraphTnlp : public Ipopt::TNLP {
 
   bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l,
                        Number* g_u) override {
-    std::fill(x_l, x_l + n, -kInfinity);
-    std::fill(x_u, x_u + n, kInfinity);
-    x_l[sub_.tau_index()] = 0.0;
+    sub_.Bounds(x_l, x_u);
+    for (Index j = 0; j < n; ++j) {
+      x_l[j] = std::max(x_l[j], -kInfinity);
+      x_u[j] = std::min(x_u[j], kInfinity);
+    }
     std::fill(g_l, g_l + m, -kInfinity);
     std::fill(g_u, g_u + m, 0.0);
     return true;
@@ -185,7 +187,13 @@ class IpoptRoundSolver : public EpigraphRoundSolver {
     o->SetStringValue("hessian_approximation", "limited-memory");
     o->SetIntegerValue("limited_memory_max_history", settings_.lbfgs_memory);
     o->SetStringValue("linear_solver", "mumps");
-    o->SetStringValue("mu_strategy", "adaptive");
+    if (settings_.mumps_pivot_order >= 0) {
+      o->SetIntegerValue("mumps_pivot_order", settings_.mumps_pivot_order);
+    }
+    o->SetStringValue("mu_strategy", settings_.adaptive_mu ? "adaptive" : "monotone");
+    // The round starts feasible with every live constraint active: a large initial barrier
+    // parameter only pushes t up (slacks ~ mu / lambda with lambda ~ 1 / m).
+    o->SetNumericValue("mu_init", settings_.mu_init);
     o->SetNumericValue("tol", tolerance_);
     o->SetIntegerValue("max_iter", std::max(1, max_iterations));
     o->SetNumericValue("max_cpu_time", std::max(1e-3, time_in_seconds));
@@ -194,7 +202,6 @@ class IpoptRoundSolver : public EpigraphRoundSolver {
       o->SetStringValue("warm_start_init_point", "yes");
       o->SetNumericValue("warm_start_bound_push", 1e-6);
       o->SetNumericValue("warm_start_mult_bound_push", 1e-6);
-      o->SetNumericValue("mu_init", 1e-4);
     }
     // No options file: Initialize("") reads nothing.
     Ipopt::ApplicationReturnStatus status = app->Initialize("");
@@ -328,7 +335,12 @@ void EvaluateIpoptProgram(EpigraphSubproblem& sub, const Eigen::VectorXd& z, Eig
 
 BackendResult RunIpoptWithSettings(BackendContext& context, const Eigen::VectorXd& x0,
                                    const IpoptSettings& settings) {
-  const EpigraphDriverOptions driver = DriverOptionsFrom(context.options());
+  EpigraphDriverOptions driver = DriverOptionsFrom(context.options());
+  if (settings.trust_radius >= 0.0) driver.trust_radius = settings.trust_radius;
+  if (settings.max_live_rows > 0) {
+    driver.active_constraints = std::min(driver.active_constraints, settings.max_live_rows);
+    driver.max_live_factor = 1;
+  }
   // Ipopt's tol is absolute on the scaled program (t ~ 1 at each round's start).
   IpoptRoundSolver solver(settings, std::max(1e-10, driver.tolerance));
   return SolveEpigraph(context, x0, solver, driver);

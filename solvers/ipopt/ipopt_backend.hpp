@@ -10,9 +10,18 @@
 namespace sddt::solvers {
 
 struct IpoptSettings {
-  int round_iterations = 0;  // inner Ipopt iterations per active-set round (0: the default)
-  bool warm_start = true;    // warm_start_init_point with the previous round's multipliers
-  int lbfgs_memory = 6;      // limited_memory_max_history
+  double trust_radius = -1.0;  // initial trust radius on theta (< 0: the driver's default)
+  int round_iterations = 0;    // inner Ipopt iterations per active-set round (0: the default)
+  bool warm_start = true;      // warm_start_init_point with the previous round's multipliers
+  int lbfgs_memory = 6;        // limited_memory_max_history
+  double mu_init = 1e-3;       // initial barrier parameter
+  bool adaptive_mu = true;     // mu_strategy adaptive (else monotone)
+  // MUMPS factorises the KKT matrix with the dense |live| x P block at a cost that grows like
+  // P |live|^2 (each parameter's pivot passes a |live|^2 contribution block on): measured
+  // 0.2 s per iteration at P = 4128 with 40 rows, 1.2-2 s with 160 (bench/epigraph_bench.cpp).
+  // So Ipopt keeps at most this many live rows, whatever FitOptions::active_constraints says.
+  int max_live_rows = 64;
+  int mumps_pivot_order = -1;  // MUMPS ICNTL(7) (-1: Ipopt's default, 7 = automatic)
 };
 
 // RunIpopt with explicit settings (RunIpopt uses the defaults).

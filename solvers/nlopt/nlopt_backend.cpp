@@ -117,9 +117,10 @@ class NloptRoundSolver : public EpigraphRoundSolver {
     nlopt::result result = nlopt::FAILURE;
     try {
       nlopt::opt opt(id_, n);
-      std::vector<double> lower(n, -HUGE_VAL);
-      lower[sub.tau_index()] = 0.0;
+      std::vector<double> lower(n), upper(n);
+      sub.Bounds(lower.data(), upper.data());
       opt.set_lower_bounds(lower);
+      opt.set_upper_bounds(upper);
       // Unbounded variables: MMA and CCSA-Q take their first trust radius from the initial step.
       std::vector<double> step(n, settings_.initial_step);
       step[sub.tau_index()] = 0.1;
@@ -130,6 +131,10 @@ class NloptRoundSolver : public EpigraphRoundSolver {
       opt.set_maxeval(std::max(1, max_iterations));
       opt.set_maxtime(std::max(1e-3, time_in_seconds));
       opt.set_ftol_rel(tolerance_);
+      if (id_ == nlopt::LD_MMA || id_ == nlopt::LD_CCSAQ) {
+        opt.set_param("dual_ftol_rel", settings_.dual_ftol_rel);
+        opt.set_param("dual_maxeval", settings_.dual_maxeval);
+      }
       if (id_ == nlopt::AUGLAG) {
         nlopt::opt local(nlopt::LD_LBFGS, n);
         local.set_ftol_rel(1e-8);
@@ -247,7 +252,9 @@ BackendResult RunNloptWithSettings(BackendContext& context, const Eigen::VectorX
         std::to_string(NloptVariableCount(context.problem())) +
         " (use a smaller --width/--blocks, or nlopt-mma / ipopt)");
   }
-  return SolveEpigraph(context, x0, solver, DriverOptionsFrom(context.options()));
+  EpigraphDriverOptions driver = DriverOptionsFrom(context.options());
+  if (settings.trust_radius >= 0.0) driver.trust_radius = settings.trust_radius;
+  return SolveEpigraph(context, x0, solver, driver);
 }
 
 BackendResult RunNlopt(BackendContext& context, const Eigen::VectorXd& x0,

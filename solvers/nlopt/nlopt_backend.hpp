@@ -9,12 +9,19 @@
 namespace sddt::solvers {
 
 struct NloptSettings {
+  double trust_radius = -1.0;          // initial trust radius on theta (< 0: the driver's default)
   int round_evaluations = 0;           // evaluations per active-set round (0: the default)
   double initial_step = 0.05;          // first trust radius of MMA / CCSA-Q (unbounded variables)
   double constraint_tolerance = 1e-9;  // on the scaled constraints (t ~ 1)
-  // SLSQP keeps dense (variables x variables) BFGS and least-squares matrices: refused above
-  // this many variables (measured in bench/epigraph_bench.cpp, see solvers/README.md).
-  int slsqp_max_variables = 1500;
+  // MMA / CCSA-Q solve a dual problem in the m multipliers at each inner iteration, every dual
+  // evaluation O(m n); NLopt's defaults (ftol 1e-14, 100000 evaluations) make that dual cost
+  // dominate by far, so it is solved loosely (measured in bench/epigraph_bench.cpp).
+  double dual_ftol_rel = 1e-5;
+  int dual_maxeval = 50;
+  // SLSQP keeps dense (variables x variables) BFGS and least-squares matrices and its
+  // iteration costs ~n^3: measured 50 ms per iteration at ~400 variables (P = 368 plus live
+  // phases), so ~0.5-1 s at 800 and more beyond: refused above this many variables.
+  int slsqp_max_variables = 800;
 };
 
 // RunNlopt with explicit settings. Throws sddt::InputError for an unknown algorithm and for
