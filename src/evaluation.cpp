@@ -1,0 +1,161 @@
+// Contact evaluation by rollout (the paper's Table 1 protocol), shared by every method.
+#include "sddt/evaluation.hpp"
+
+#include <cmath>
+#include <functional>
+#include <sstream>
+
+#include "sddt/error.hpp"
+#include "sddt/policy.hpp"
+#include "sddt/polyline_distance.hpp"
+#include "sddt/sketch.hpp"
+
+namespace sddt {
+namespace {
+
+double BboxDiagonal(const Eigen::Matrix2Xd& points) {
+  return (points.rowwise().maxCoeff() - points.rowwise().minCoeff()).norm();
+}
+
+using RolloutFunction =
+    std::function<std::vector<Trajectory>(const Eigen::Matrix3Xd&, const RolloutOptions&)>;
+
+ContactEvaluation EvaluateContactImpl(const RolloutFunction& rollout, double period,
+                                      const Eigen::Matrix2Xd& sketch,
+                                      const ContactEvaluationOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("contact evaluation options: " + why);
+  if (sketch.cols() < 3 || !sketch.allFinite())
+    throw InputError("contact evaluation: the sketch needs at least 3 finite points");
+  if (!(period > 0.0) || !std::isfinite(period))
+    throw InputError("contact evaluation: the period must be > 0");
+  const double scale = NormaliseSketch(sketch).scale;
+  const double threshold = options.contact_threshold * scale;
+
+  RolloutOptions ro;
+  ro.duration = options.periods * period;
+  ro.dt = period / options.samples_per_period;
+  ro.method = RolloutOptions::Method::kDopri5;
+  ro.abs_tol = options.abs_tol * scale;
+  ro.rel_tol = options.rel_tol;
+
+  ContactEvaluation e;
+  e.bbox_diagonal = BboxDiagonal(sketch);
+  const Eigen::Matrix3Xd starts = ContactEvaluationStarts(sketch);
+  std::vector<Eigen::Vector2d> all;
+  std::ostringstream notes;
+  for (Eigen::Index j = 0; j < starts.cols(); ++j) {
+    std::vector<Trajectory> trajectory;
+    try {
+      trajectory = rollout(starts.col(j), ro);
+    } catch (const Error& error) {
+      notes << "start " << j + 1 << ": " << error.what() << "; ";
+      continue;
+    }
+    const Eigen::Matrix3Xd& x = trajectory.front().x;
+    std::vector<Eigen::Vector2d> mine;
+    for (Eigen::Index k = 0; k < x.cols(); ++k)
+      if (std::abs(x(1, k)) < threshold) mine.emplace_back(x(0, k), x(2, k));
+    if (mine.empty()) {
+      notes << "start " << j + 1 << ": no sample in contact; ";
+      continue;
+    }
+    Eigen::Matrix2Xd points(2, static_cast<Eigen::Index>(mine.size()));
+    for (std::size_t i = 0; i < mine.size(); ++i)
+      points.col(static_cast<Eigen::Index>(i)) = mine[i];
+    e.per_start_normalised[j] = HausdorffPointsToPolyline(points, sketch).value / e.bbox_diagonal;
+    all.insert(all.end(), mine.begin(), mine.end());
+  }
+  e.message = notes.str();
+  if (all.empty()) {
+    e.ok = false;
+    if (e.message.empty()) e.message = "no contact points";
+    return e;
+  }
+  e.points.resize(2, static_cast<Eigen::Index>(all.size()));
+  for (std::size_t i = 0; i < all.size(); ++i) e.points.col(static_cast<Eigen::Index>(i)) = all[i];
+  e.contact_points = static_cast<int>(all.size());
+  e.hausdorff = HausdorffPointsToPolyline(e.points, sketch).value;
+  e.hausdorff_normalised = e.hausdorff / e.bbox_diagonal;
+  e.ok = e.message.empty();
+  return e;
+}
+
+}  // namespace
+
+bool ContactEvaluationOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(periods > 0.0) || !std::isfinite(periods)) return fail("periods must be > 0");
+  if (samples_per_period < 16) return fail("samples_per_period must be >= 16");
+  if (!(contact_threshold > 0.0)) return fail("contact_threshold must be > 0");
+  if (!(abs_tol > 0.0) || !(rel_tol > 0.0)) return fail("tolerances must be > 0");
+  return true;
+}
+
+Eigen::Matrix3Xd ContactEvaluationStarts(const Eigen::Matrix2Xd& sketch) {
+  const Eigen::Vector2d lo = sketch.rowwise().minCoeff(), hi = sketch.rowwise().maxCoeff();
+  const Eigen::Vector2d size = hi - lo;
+  const double d = size.norm();
+  const Eigen::Vector2d c = Centroid(sketch);
+  Eigen::Matrix3Xd starts(3, 3);
+  starts.col(0) << c.x() + 0.1 * size.x(), 0.5 * d, c.y() + 0.1 * size.y();
+  starts.col(1) << hi.x() + 0.25 * size.x(), 0.25 * d, c.y();
+  starts.col(2) << lo.x() - 0.25 * size.x(), 0.75 * d, lo.y() - 0.25 * size.y();
+  return starts;
+}
+
+ContactEvaluation EvaluateContact(const VectorField& field, double period,
+                                  const Eigen::Matrix2Xd& sketch,
+                                  const ContactEvaluationOptions& options) {
+  return EvaluateContactImpl(
+      [&field](const Eigen::Matrix3Xd& starts, const RolloutOptions& ro) {
+        return Rollout(field, starts, ro);
+      },
+      period, sketch, options);
+}
+
+ContactEvaluation EvaluateContact(const Model& model, const Eigen::Matrix2Xd& sketch,
+                                  const ContactEvaluationOptions& options) {
+  const Policy policy(model);
+  return EvaluateContactImpl(
+      [&policy](const Eigen::Matrix3Xd& starts, const RolloutOptions& ro) {
+        return Rollout(policy, starts, ro);
+      },
+      policy.Period(), sketch, options);
+}
+
+double TrajectoryHausdorff(const VectorField& field, double period, const Eigen::Vector2d& start,
+                           const Eigen::Matrix2Xd& sketch, double first_period, double last_period,
+                           int samples_per_period) {
+  if (!(last_period > first_period) || first_period < 0.0 || samples_per_period < 16)
+    throw InputError("TrajectoryHausdorff: need 0 <= first_period < last_period");
+  const double scale = NormaliseSketch(sketch).scale;
+  RolloutOptions ro;
+  ro.duration = last_period * period;
+  ro.dt = period / samples_per_period;
+  ro.method = RolloutOptions::Method::kDopri5;
+  ro.abs_tol = 1e-8 * scale;
+  ro.rel_tol = 1e-8;
+  Eigen::Matrix3Xd x0(3, 1);
+  x0 << start.x(), 0.0, start.y();
+  std::vector<Trajectory> trajectory;
+  try {
+    trajectory = Rollout(field, x0, ro);
+  } catch (const Error&) {
+    return -1.0;
+  }
+  const Trajectory& t = trajectory.front();
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index k = 0; k < t.t.size(); ++k)
+    if (t.t[k] >= first_period * period - 1e-12) keep.push_back(k);
+  Eigen::Matrix2Xd points(2, static_cast<Eigen::Index>(keep.size()));
+  for (std::size_t i = 0; i < keep.size(); ++i) {
+    points.col(static_cast<Eigen::Index>(i)) << t.x(0, keep[i]), t.x(2, keep[i]);
+  }
+  return HausdorffPointsToPolyline(points, sketch).value;
+}
+
+}  // namespace sddt

@@ -1,0 +1,186 @@
+// `sddt bench` and `sddt bench-merge` end to end on a tiny temporary dataset: the exact CSV
+// header, the Markdown summary, sharding + merging = the unsharded run, and the bad-input exits.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <tuple>
+
+#include <gtest/gtest.h>
+
+#include "sddt/sketch.hpp"
+#include "testing/shapes.hpp"
+
+namespace sddt {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kHeader =
+    "shape,solver,seed,status,time,iterations,H,H_normalised,contact_H,H_abs,contact_H_abs,"
+    "contact_points,eval_time,params,oas,message";
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+class BenchCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("sddt_bench_cli_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "data");
+    // The real manifest's columns; two small shapes in pixel-like units.
+    std::ofstream manifest(dir_ / "data" / "manifest.csv");
+    manifest << "name,set,icon,licence,role,points,bbox_diagonal,morphology\n"
+             << "blob,test,none,CC0,extra,120,0,none\n"
+             << "egg,test,none,CC0,extra,150,0,none\n";
+    WriteSketchCsv(testing::Transformed(testing::RoundedSquare(1.0, 0.6, 120), 50.0, {200, 150}),
+                   (dir_ / "data" / "blob.csv").string());
+    WriteSketchCsv(testing::Ellipse(80.0, 50.0, 150, 0.0, {300.0, 250.0}),
+                   (dir_ / "data" / "egg.csv").string());
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+
+  static std::string Read(const std::string& path) {
+    std::ifstream in(path);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  static std::vector<std::string> Lines(const std::string& path) {
+    std::ifstream in(path);
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    return lines;
+  }
+  // (shape, solver, seed) of every row.
+  static std::set<std::tuple<std::string, std::string, std::string>> Keys(const std::string& path) {
+    std::set<std::tuple<std::string, std::string, std::string>> keys;
+    const auto lines = Lines(path);
+    for (std::size_t i = 1; i < lines.size(); ++i) {
+      std::stringstream s(lines[i]);
+      std::string a, b, c;
+      std::getline(s, a, ',');
+      std::getline(s, b, ',');
+      std::getline(s, c, ',');
+      keys.emplace(a, b, c);
+    }
+    return keys;
+  }
+
+  Result Run(const std::string& args) const {
+    const std::string out = Path("stdout.txt"), err = Path("stderr.txt");
+    const std::string command =
+        std::string("'") + SDDT_CLI_PATH + "' " + args + " >'" + out + "' 2>'" + err + "'";
+    const int status = std::system(command.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = Read(out);
+    r.err = Read(err);
+    return r;
+  }
+  std::string Data() const { return "'" + Path("data") + "'"; }
+
+  fs::path dir_;
+};
+
+TEST_F(BenchCli, WritesTheCsvWithTheExactHeaderAndASummary) {
+  const Result r = Run("bench " + Data() + " --solvers lbfgs-smooth --max-time 2 --jobs 2 -o '" +
+                       Path("r.csv") + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto lines = Lines(Path("r.csv"));
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[0], kHeader);
+  EXPECT_EQ(lines[1].rfind("blob,lbfgs-smooth,0,", 0), 0u) << lines[1];
+  EXPECT_EQ(lines[2].rfind("egg,lbfgs-smooth,0,", 0), 0u) << lines[2];
+  // Progress names the run and its count.
+  EXPECT_NE(r.err.find("/2] "), std::string::npos) << r.err;
+  const std::string md = Read(Path("r.md"));
+  EXPECT_NE(md.find("| lbfgs-smooth |"), std::string::npos) << md;
+  EXPECT_NE(md.find("median H"), std::string::npos);
+  EXPECT_FALSE(fs::exists(Path("r.csv.tmp." + std::to_string(::getpid()))));
+}
+
+TEST_F(BenchCli, ShardsMergeToTheUnshardedRun) {
+  const std::string common = " --solvers lbfgs-smooth --max-time 1 --repeat 2 --shapes egg -q ";
+  ASSERT_EQ(Run("bench " + Data() + common + "-o '" + Path("all.csv") + "'").code, 0);
+  ASSERT_EQ(Run("bench " + Data() + common + "--shard 1/2 -o '" + Path("s1.csv") + "'").code, 0);
+  ASSERT_EQ(Run("bench " + Data() + common + "--shard 2/2 -o '" + Path("s2.csv") + "'").code, 0);
+  EXPECT_EQ(Lines(Path("s1.csv")).size(), 2u);
+  EXPECT_EQ(Lines(Path("s2.csv")).size(), 2u);
+  const Result m = Run("bench-merge '" + Path("s2.csv") + "' '" + Path("s1.csv") + "' -o '" +
+                       Path("m.csv") + "'");
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(Keys(Path("m.csv")), Keys(Path("all.csv")));
+  EXPECT_EQ(Keys(Path("m.csv")).size(), 2u);
+  EXPECT_EQ(Lines(Path("m.csv"))[0], kHeader);
+  EXPECT_TRUE(fs::exists(Path("m.md")));
+  // Merging a shard with itself is an overlap, refused.
+  const Result twice = Run("bench-merge '" + Path("s1.csv") + "' '" + Path("s1.csv") + "' -o '" +
+                           Path("x.csv") + "'");
+  EXPECT_EQ(twice.code, 1);
+  EXPECT_NE(twice.err.find("overlapping"), std::string::npos) << twice.err;
+  // A file with another header is refused, naming it.
+  std::ofstream(Path("bad.csv")) << "shape,solver\nx,y\n";
+  const Result bad = Run("bench-merge '" + Path("s1.csv") + "' '" + Path("bad.csv") + "' -o '" +
+                         Path("y.csv") + "'");
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.err.find("bad.csv"), std::string::npos) << bad.err;
+}
+
+TEST_F(BenchCli, BaselinesAddTheirRows) {
+  const Result r = Run("bench " + Data() + " --baselines --shapes egg --max-time 2 -q -o '" +
+                       Path("b.csv") + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto keys = Keys(Path("b.csv"));
+  EXPECT_EQ(keys.count({"egg", "base-system", "0"}), 1u);
+  EXPECT_EQ(keys.count({"egg", "neural-ode", "0"}), 1u);
+  const auto lines = Lines(Path("b.csv"));
+  // The base system around the best circle of an 80 x 50 ellipse: H = 15 / diagonal in both
+  // evaluations (the contact points trace the same circle).
+  for (const auto& line : lines) {
+    if (line.rfind("egg,base-system", 0) != 0) continue;
+    std::stringstream s(line);
+    std::vector<std::string> f;
+    for (std::string x; std::getline(s, x, ',');) f.push_back(x);
+    const double diagonal = std::sqrt(160.0 * 160.0 + 100.0 * 100.0);
+    EXPECT_NEAR(std::stod(f[7]), 15.0 / diagonal, 1e-3) << line;
+    EXPECT_NEAR(std::stod(f[8]), 15.0 / diagonal, 2e-3) << line;
+    EXPECT_EQ(f[14], "yes");
+  }
+}
+
+TEST_F(BenchCli, BadInputExitsWithAMessage) {
+  const std::string out = " -o '" + Path("z.csv") + "'";
+  Result r = Run("bench " + Data() + " --solvers lbfgs-smooth --shard 3/2" + out);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("'3/2'"), std::string::npos) << r.err;
+  r = Run("bench " + Data() + " --solvers lbfgs-smooth --shard abc" + out);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("'abc'"), std::string::npos) << r.err;
+  r = Run("bench " + Data() + " --solvers simplex" + out);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("simplex"), std::string::npos) << r.err;
+  r = Run("bench '" + Path("nowhere") + "' --solvers lbfgs-smooth" + out);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("manifest.csv"), std::string::npos) << r.err;
+  r = Run("bench " + Data() + " --solvers lbfgs-smooth --shapes unicorn" + out);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("unicorn"), std::string::npos) << r.err;
+  r = Run("bench " + Data() + " --solvers lbfgs-smooth --jobs 0" + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(fs::exists(Path("z.csv")));
+}
+
+}  // namespace
+}  // namespace sddt
