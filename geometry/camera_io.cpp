@@ -1,6 +1,8 @@
 // Readers for camera files (scene JSON, ROS camera_info YAML, OpenCV calibration YAML/XML) and for
-// the scene JSON of `sddt project`. YAML and XML go through cv::FileStorage (a ROS file is YAML
-// without OpenCV's "%YAML:1.0" header, which is prepended in memory); JSON through nlohmann-json.
+// the scene JSON of `sddt project`. YAML goes through cv::FileStorage (a ROS file is YAML without
+// OpenCV's "%YAML:1.0" header, which is prepended in memory), OpenCV's XML layout through
+// Boost.PropertyTree (cv::FileStorage's XML parser crashes on some malformed files) and JSON
+// through nlohmann-json.
 // Every error names the file and the field (or the line of a syntax error).
 #include <algorithm>
 #include <cctype>
@@ -211,7 +213,7 @@ PinholeCamera ReadCameraJson(const std::string& text, const std::string& name, b
 }
 
 // ---------------------------------------------------------------------------------------------
-// cv::FileStorage (YAML / XML).
+// cv::FileStorage YAML (ROS camera_info and OpenCV calibration files).
 
 // OpenCV 4.6 puts the "(line): message" text of a parse error into cv::Exception::func and the
 // function name into ::err; take whichever holds the line. `line_offset` undoes a prepended header.
@@ -311,24 +313,22 @@ void RejectControlBytes(const std::string& text, const std::string& name) {
   }
 }
 
-PinholeCamera ReadCameraFileStorage(const std::string& text, const std::string& name, bool yaml) {
+PinholeCamera ReadCameraYaml(const std::string& text, const std::string& name) {
   RejectControlBytes(text, name);
   std::string contents = text;
   int line_offset = 0;
-  if (yaml) {
-    // cv::FileStorage insists on OpenCV's header; a ROS camera_info file has none.
-    std::size_t start = contents.find_first_not_of(" \t\r\n");
-    if (start == std::string::npos || contents.compare(start, 5, "%YAML") != 0) {
-      contents = "%YAML:1.0\n" + contents;
-      line_offset = 1;
-    }
+  // cv::FileStorage insists on OpenCV's header; a ROS camera_info file has none.
+  const std::size_t start = contents.find_first_not_of(" \t\r\n");
+  if (start == std::string::npos || contents.compare(start, 5, "%YAML") != 0) {
+    contents = "%YAML:1.0\n" + contents;
+    line_offset = 1;
   }
   PinholeCamera camera;
   try {
-    const int flags = cv::FileStorage::READ | cv::FileStorage::MEMORY |
-                      (yaml ? cv::FileStorage::FORMAT_YAML : cv::FileStorage::FORMAT_XML);
+    const int flags =
+        cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML;
     cv::FileStorage fs(contents, flags);
-    if (!fs.isOpened()) throw InputError(name + ": cannot parse as " + (yaml ? "YAML" : "XML"));
+    if (!fs.isOpened()) throw InputError(name + ": cannot parse as YAML");
     const cv::FileNode root = fs.root();
     if (!root.isMap()) throw InputError(name + ": expected a mapping at the top level");
 
@@ -385,7 +385,7 @@ PinholeCamera ReadCameraFileStorage(const std::string& text, const std::string& 
   } catch (const std::exception& e) {
     // OpenCV's parser lets a few std exceptions through on malformed input (found by fuzzing,
     // e.g. std::length_error on a stray byte after "rows:").
-    throw InputError(name + ": cannot parse as " + (yaml ? "YAML" : "XML") + " (" + e.what() + ")");
+    throw InputError(name + ": cannot parse as YAML (" + std::string(e.what()) + ")");
   }
   CheckCamera(camera, name, "");
   return camera;
@@ -538,7 +538,7 @@ PinholeCamera ReadCameraText(const std::string& text, const std::string& name,
       return ReadCameraJson(text, name, has_pose);
     case CameraFileFormat::kRosYaml:
     case CameraFileFormat::kOpenCvYaml:
-      return ReadCameraFileStorage(text, name, /*yaml=*/true);
+      return ReadCameraYaml(text, name);
     case CameraFileFormat::kOpenCvXml:
       return ReadCameraXml(text, name);
     case CameraFileFormat::kAuto:
