@@ -93,8 +93,8 @@ std::string TickLabel(double value, double step) {
 }  // namespace
 
 Axes::Axes(cv::Mat& image, const cv::Rect& cell, const std::string& title,
-           const Eigen::Matrix<double, 2, 3>& view, const Bounds& bounds, const std::string& h_label,
-           const std::string& v_label)
+           const Eigen::Matrix<double, 2, 3>& view, const Bounds& bounds,
+           const std::string& h_label, const std::string& v_label)
     : image_(image), cell_(cell) {
   panel_.title = title;
   panel_.view = view;
@@ -115,8 +115,7 @@ Axes::Axes(cv::Mat& image, const cv::Rect& cell, const std::string& title,
   size *= 1.08;  // a margin so curves do not touch the frame
   panel_.pixels_per_unit = std::min(plot_.width / size.x(), plot_.height / size.y());
   const Eigen::Vector2d pixel_centre(plot_.x + 0.5 * plot_.width, plot_.y + 0.5 * plot_.height);
-  panel_.origin =
-      pixel_centre - panel_.pixels_per_unit * Eigen::Vector2d(centre.x(), -centre.y());
+  panel_.origin = pixel_centre - panel_.pixels_per_unit * Eigen::Vector2d(centre.x(), -centre.y());
 
   // White background, grid, ticks and labels, title.
   cv::rectangle(image_, cell, cv::Scalar(255, 255, 255), cv::FILLED);
@@ -147,9 +146,9 @@ void Axes::DrawAxes(const std::string& h_label, const std::string& v_label) {
   const int th = TextHeight();
   const Eigen::Vector2d lo = PixelToPlot(Eigen::Vector2d(plot_.x, plot_.y + plot_.height));
   const Eigen::Vector2d hi = PixelToPlot(Eigen::Vector2d(plot_.x + plot_.width, plot_.y));
-  const double per_tick = 110.0 * font_ / 0.5;
-  const double step_h = NiceStep(hi.x() - lo.x(), std::clamp(plot_.width / per_tick, 2.0, 8.0));
-  const double step_v = NiceStep(hi.y() - lo.y(), std::clamp(plot_.height / per_tick, 2.0, 8.0));
+  const double per_tick = 80.0 * font_ / 0.5;
+  const double step_h = NiceStep(hi.x() - lo.x(), std::clamp(plot_.width / per_tick, 3.0, 8.0));
+  const double step_v = NiceStep(hi.y() - lo.y(), std::clamp(plot_.height / per_tick, 3.0, 8.0));
   const int tick = std::max(4, th / 3);
   int base = 0;
   for (double h = std::ceil(lo.x() / step_h) * step_h; h <= hi.x() + 1e-9 * step_h; h += step_h) {
@@ -173,9 +172,10 @@ void Axes::DrawAxes(const std::string& h_label, const std::string& v_label) {
   cv::rectangle(image_, plot_, kFrame, 1);
   if (!h_label.empty()) {
     const cv::Size ts = cv::getTextSize(h_label, kFont, font_, thick_, &base);
-    cv::putText(image_, h_label,
-                {plot_.x + (plot_.width - ts.width) / 2, plot_.y + plot_.height + tick + 2 * th + 8},
-                kFont, font_, kText, thick_, cv::LINE_AA);
+    cv::putText(
+        image_, h_label,
+        {plot_.x + (plot_.width - ts.width) / 2, plot_.y + plot_.height + tick + 2 * th + 8}, kFont,
+        font_, kText, thick_, cv::LINE_AA);
   }
   if (!v_label.empty()) {
     cv::putText(image_, v_label, {cell_.x + 4, plot_.y + plot_.height / 2}, kFont, font_, kText,
@@ -244,13 +244,13 @@ void Axes::Note(const std::string& text, int line) {
   const cv::Point at(plot_.x + 8, plot_.y + plot_.height - 8 - line * (th + 4));
   int base = 0;
   const cv::Size ts = cv::getTextSize(text, kFont, font_, 1, &base);
-  cv::Mat roi = image_(cv::Rect(at.x - 3, at.y - ts.height - 3, ts.width + 6, ts.height + base + 5) &
-                       plot_);
+  cv::Mat roi =
+      image_(cv::Rect(at.x - 3, at.y - ts.height - 3, ts.width + 6, ts.height + base + 5) & plot_);
   roi.setTo(cv::Scalar(255, 255, 255));
   cv::putText(image_, text, at, kFont, font_, kText, 1, cv::LINE_AA);
 }
 
-void Axes::Legend(const std::vector<LegendEntry>& entries) {
+void Axes::Legend(const std::vector<LegendEntry>& entries, const Eigen::Matrix2Xd& keep_clear) {
   if (entries.empty()) return;
   const int th = TextHeight();
   const int row = th + 8, swatch = 3 * th;
@@ -272,7 +272,13 @@ void Axes::Legend(const std::vector<LegendEntry>& entries) {
     if (r.area() <= 0) continue;
     cv::Mat grey;
     cv::cvtColor(image_(r), grey, cv::COLOR_BGR2GRAY);
-    const int count = cv::countNonZero(grey < 200);
+    int count = cv::countNonZero(grey < 200);
+    for (int k = 0; k < keep_clear.cols(); ++k) {  // e.g. the Hausdorff witnesses
+      const Eigen::Vector2d px = PlotToPixel(keep_clear.col(k));
+      if (px.allFinite() &&
+          r.contains(cv::Point(static_cast<int>(px.x()), static_cast<int>(px.y()))))
+        count += r.area();
+    }
     if (best_count < 0 || count < best_count) best_count = count, best = r;
   }
   if (best_count < 0) return;
@@ -315,12 +321,18 @@ void Bounds::Add(const Eigen::Matrix2Xd& points) {
 
 const char* ToString(PlotKind kind) {
   switch (kind) {
-    case PlotKind::kCycles: return "cycles";
-    case PlotKind::kField: return "field";
-    case PlotKind::kTransport: return "transport";
-    case PlotKind::kCircles: return "circles";
-    case PlotKind::kTrajectories: return "trajectories";
-    case PlotKind::kAll: return "all";
+    case PlotKind::kCycles:
+      return "cycles";
+    case PlotKind::kField:
+      return "field";
+    case PlotKind::kTransport:
+      return "transport";
+    case PlotKind::kCircles:
+      return "circles";
+    case PlotKind::kTrajectories:
+      return "trajectories";
+    case PlotKind::kAll:
+      return "all";
   }
   return "?";
 }
@@ -365,7 +377,8 @@ bool OverlayOptions::IsValid(std::string* why) const {
 
 Image ReadImage(const std::string& path) {
   const cv::Mat mat = cv::imread(path, cv::IMREAD_COLOR);
-  if (mat.empty()) throw InputError(path + ": cannot read the image (missing file or not an image)");
+  if (mat.empty())
+    throw InputError(path + ": cannot read the image (missing file or not an image)");
   return plot_internal::FromMat(mat);
 }
 
@@ -423,7 +436,8 @@ struct Scene2 {
   }
 };
 
-void DrawCycles(const Scene2& s, cv::Mat& image, const cv::Rect& cell, std::vector<PlotPanel>* out) {
+void DrawCycles(const Scene2& s, cv::Mat& image, const cv::Rect& cell,
+                std::vector<PlotPanel>* out) {
   Bounds bounds = s.CycleBounds();
   bounds.Add(s.base_cycle);
   Axes ax(image, cell, "Cycles on the surface", SurfaceView(), bounds, "a", "b");
@@ -431,11 +445,13 @@ void DrawCycles(const Scene2& s, cv::Mat& image, const cv::Rect& cell, std::vect
   std::vector<LegendEntry> legend = {{"base cycle", kBlue, w}};
   ax.Curve(s.base_cycle, true, kBlue, w);
   if (s.sketch.cols() > 0) {
-    ax.Curve(s.sketch, true, kGreen, w);
-    legend.push_back({"target sketch", kGreen, w});
+    // Wider than the learned cycle drawn on top, so a close fit shows as a green outline.
+    ax.Curve(s.sketch, true, kGreen, w + 3);
+    legend.push_back({"target sketch", kGreen, w + 3});
   }
   ax.Curve(s.learned, true, kRed, w);
   legend.push_back({"learned cycle", kRed, w});
+  Eigen::Matrix2Xd keep_clear(2, 0);
   if (s.evaluation) {
     const CycleEvaluation& e = *s.evaluation;
     ax.Segment(e.witness_sketch, e.witness_cycle, kBlack, std::max(1, w - 1));
@@ -446,8 +462,10 @@ void DrawCycles(const Scene2& s, cv::Mat& image, const cv::Rect& cell, std::vect
     std::snprintf(text, sizeof text, "Hausdorff %.4g (%.2f%% of bbox diagonal)", e.hausdorff,
                   100.0 * e.hausdorff_normalised);
     ax.Note(text, 0);
+    keep_clear.resize(2, 2);
+    keep_clear << e.witness_sketch, e.witness_cycle;
   }
-  ax.Legend(legend);
+  ax.Legend(legend, keep_clear);
   out->push_back(ax.panel());
 }
 
@@ -518,8 +536,7 @@ void DrawTransport(const Scene2& s, const PlotOptions& o, cv::Mat& image, const 
   const int w = ax.line();
   const Eigen::Matrix2Xd y = s.base.SampleCycle(o.transport_lines);
   const Eigen::Matrix2Xd from = FromNormalised(s.model.normalisation, y);
-  const Eigen::Matrix2Xd to =
-      FromNormalised(s.model.normalisation, s.policy.inn().Forward(y));
+  const Eigen::Matrix2Xd to = FromNormalised(s.model.normalisation, s.policy.inn().Forward(y));
   if (s.sketch.cols() > 0) ax.Curve(s.sketch, true, kGreen, 1);
   ax.Curve(s.base_cycle, true, kBlue, w);
   ax.Curve(s.learned, true, kRed, w);
@@ -528,9 +545,8 @@ void DrawTransport(const Scene2& s, const PlotOptions& o, cv::Mat& image, const 
     ax.Marker(from.col(k), kBlue, w + 1, true);
     ax.Marker(to.col(k), kRed, w + 1, true);
   }
-  std::vector<LegendEntry> legend = {{"base cycle y", kBlue, w},
-                                     {"learned cycle F(y)", kRed, w},
-                                     {"y -> F(y)", kGrey, 1}};
+  std::vector<LegendEntry> legend = {
+      {"base cycle y", kBlue, w}, {"learned cycle F(y)", kRed, w}, {"y -> F(y)", kGrey, 1}};
   if (s.sketch.cols() > 0) legend.push_back({"target sketch", kGreen, 1});
   ax.Legend(legend);
   out->push_back(ax.panel());
@@ -576,9 +592,9 @@ void DrawCircles(const Scene2& s, const PlotOptions& o, cv::Mat& image, const cv
 }
 
 const std::vector<cv::Scalar>& Palette() {
-  static const std::vector<cv::Scalar> p = {
-      {180, 105, 255}, {0, 140, 255}, {180, 130, 0}, {40, 90, 140}, {150, 50, 150},
-      {0, 170, 170},   {120, 120, 120}, {220, 170, 40}};
+  static const std::vector<cv::Scalar> p = {{180, 105, 255}, {0, 140, 255},  {180, 130, 0},
+                                            {40, 90, 140},   {150, 50, 150}, {0, 170, 170},
+                                            {120, 120, 120}, {220, 170, 40}};
   return p;
 }
 
@@ -640,14 +656,14 @@ void DrawTrajectories(const Scene2& s, const PlotOptions& o, cv::Mat& image, con
     if (spec.h.empty()) {
       // Axis directions of the oblique view, drawn as a small triad.
       const Eigen::Vector4i& r = ax.panel().rect;  // x, y, width, height
-      const Eigen::Vector2d o_px(r[0] + 30, r[1] + r[3] - 30);
+      const Eigen::Vector2d o_px(r[0] + 45, r[1] + r[3] - 45);
       const char* names[] = {"a", "y", "b"};
       for (int k = 0; k < 3; ++k) {
         const Eigen::Vector2d d(spec.view(0, k), -spec.view(1, k));
-        ax.Arrow(o_px, o_px + 22 * d, cv::Scalar(40, 40, 40), 1);
+        ax.Arrow(o_px, o_px + 30 * d, cv::Scalar(40, 40, 40), 1);
         cv::putText(image, names[k],
-                    cv::Point(static_cast<int>(o_px.x() + 30 * d.x()) - 4,
-                              static_cast<int>(o_px.y() + 30 * d.y()) + 4),
+                    cv::Point(static_cast<int>(o_px.x() + 40 * d.x()) - 4,
+                              static_cast<int>(o_px.y() + 40 * d.y()) + 4),
                     plot_internal::kFontFace(), 0.4, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
       }
     }
@@ -712,11 +728,29 @@ void DrawInfo(const Scene2& s, const PlotOptions& o, cv::Mat& image, const cv::R
   int base = 0;
   const int th = cv::getTextSize("Ag", plot_internal::kFontFace(), font, 1, &base).height + 10;
   int y = cell.y + 2 * th;
+  const int max_width = cell.width - 40;
   for (const auto& line : lines) {
     const bool header = line.rfind("  ", 0) != 0;
-    cv::putText(image, line, {cell.x + 20, y}, plot_internal::kFontFace(), font,
-                cv::Scalar(40, 40, 40), header ? 2 : 1, cv::LINE_AA);
-    y += header ? th + 4 : th;
+    // Word-wrap to the cell; continuation lines are indented further.
+    std::istringstream words(line);
+    std::string word, current = header ? "" : " ";
+    auto emit = [&](const std::string& text) {
+      cv::putText(image, text, {cell.x + 20, y}, plot_internal::kFontFace(), font,
+                  cv::Scalar(40, 40, 40), header ? 2 : 1, cv::LINE_AA);
+      y += header ? th + 4 : th;
+    };
+    while (words >> word) {
+      const std::string candidate = current + (current.empty() || current == " " ? "" : " ") + word;
+      const int width =
+          cv::getTextSize(" " + candidate, plot_internal::kFontFace(), font, 1, &base).width;
+      if (width > max_width && current.size() > 1) {
+        emit(" " + current);
+        current = "     " + word;
+      } else {
+        current = candidate;
+      }
+    }
+    emit(" " + current);
   }
 }
 
@@ -736,11 +770,21 @@ Plot RenderPlot(const Model& model, const Eigen::Matrix2Xd& sketch, const PlotOp
   Plot plot;
   const cv::Rect whole(0, 0, options.width, options.height);
   switch (options.kind) {
-    case PlotKind::kCycles: DrawCycles(s, image, whole, &plot.panels); break;
-    case PlotKind::kField: DrawField(s, options, image, whole, &plot.panels); break;
-    case PlotKind::kTransport: DrawTransport(s, options, image, whole, &plot.panels); break;
-    case PlotKind::kCircles: DrawCircles(s, options, image, whole, &plot.panels); break;
-    case PlotKind::kTrajectories: DrawTrajectories(s, options, image, whole, &plot.panels); break;
+    case PlotKind::kCycles:
+      DrawCycles(s, image, whole, &plot.panels);
+      break;
+    case PlotKind::kField:
+      DrawField(s, options, image, whole, &plot.panels);
+      break;
+    case PlotKind::kTransport:
+      DrawTransport(s, options, image, whole, &plot.panels);
+      break;
+    case PlotKind::kCircles:
+      DrawCircles(s, options, image, whole, &plot.panels);
+      break;
+    case PlotKind::kTrajectories:
+      DrawTrajectories(s, options, image, whole, &plot.panels);
+      break;
     case PlotKind::kAll: {
       int top = 0;
       if (!options.title.empty()) {
@@ -829,7 +873,8 @@ Eigen::Matrix3Xd SurfaceToWorld(const Eigen::Isometry3d& X_WS, const Eigen::Matr
   return X_WS * p_S;
 }
 
-void DrawOverlayLegend(cv::Mat& image, const std::vector<std::pair<std::string, cv::Scalar>>& rows) {
+void DrawOverlayLegend(cv::Mat& image,
+                       const std::vector<std::pair<std::string, cv::Scalar>>& rows) {
   const double font = std::clamp(image.cols / 1600.0, 0.4, 0.8);
   int base = 0;
   const int th = cv::getTextSize("Ag", kFontFace(), font, 1, &base).height + 8;
@@ -869,10 +914,12 @@ Image RenderOverlay(const Model& model, const Scene& scene, const std::optional<
     image = cv::Mat(camera.height, camera.width, CV_8UC3, cv::Scalar(225, 225, 225));
   }
   const Policy policy(model);
-  const int w = std::max(2, static_cast<int>(std::lround(std::max(camera.width, camera.height) / 500.0)));
+  const int w =
+      std::max(2, static_cast<int>(std::lround(std::max(camera.width, camera.height) / 500.0)));
   std::vector<std::pair<std::string, cv::Scalar>> legend;
   if (options.draw_sketch && scene.pixels.cols() >= 2) {
-    plot_internal::DrawPixelPath(image, scene.pixels, true, kGreen, w);
+    // Wider than the cycle drawn on top, so a close fit shows as a green outline.
+    plot_internal::DrawPixelPath(image, scene.pixels, true, kGreen, w + 3);
     legend.push_back({"your sketch", kGreen});
   }
   if (options.rollout_periods > 0) {

@@ -54,7 +54,10 @@ class Axes {
   void Marker(const Eigen::Vector2d& hv, const cv::Scalar& colour, int radius, bool filled);
   // A line of text at the bottom-left of the plot area (line 0 lowest).
   void Note(const std::string& text, int line);
-  void Legend(const std::vector<LegendEntry>& entries);
+  // In the corner of the plot area hiding the fewest drawn pixels and none of `keep_clear`
+  // (plot coordinates).
+  void Legend(const std::vector<LegendEntry>& entries,
+              const Eigen::Matrix2Xd& keep_clear = Eigen::Matrix2Xd(2, 0));
 
  private:
   int TextHeight() const;

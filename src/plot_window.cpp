@@ -66,7 +66,7 @@ struct FitJob {
 
 struct WindowState {
   const SketchWindowOptions* options = nullptr;
-  double scale = 1.0;  // display pixels per image pixel
+  double scale = 1.0;               // display pixels per image pixel
   std::vector<cv::Point2d> stroke;  // image pixels
   bool pressed = false, dirty = false;
   Clock::time_point last_check{};
@@ -153,11 +153,13 @@ std::string StatusLine(const WindowState& s) {
       return "fitting... " + s.job->progress;
     }
     case Phase::kFitted:
-      std::snprintf(buf, sizeof buf, "fitted: Hausdorff %.3g (%.2f%% of bbox) in %.1f s  |  s: save, r: restart",
+      std::snprintf(buf, sizeof buf,
+                    "fitted: Hausdorff %.3g (%.2f%% of bbox) in %.1f s  |  s: save, r: restart",
                     s.summary.hausdorff, 100 * s.summary.hausdorff_normalised,
                     s.summary.total_time_in_seconds);
       return buf;
-    case Phase::kDrawing: break;
+    case Phase::kDrawing:
+      break;
   }
   if (s.stroke.empty()) return "draw a closed loop with the left mouse button";
   if (s.pressed || !s.check) return "drawing: " + std::to_string(s.stroke.size()) + " points";
@@ -261,9 +263,8 @@ void PollFit(WindowState& s, const cv::Mat& background) {
   }
   s.phase = Phase::kFitted;
   char buf[160];
-  std::snprintf(buf, sizeof buf, "fit done: hausdorff %.6g (%.4f of bbox), %s",
-                s.summary.hausdorff, s.summary.hausdorff_normalised,
-                ToString(s.summary.termination));
+  std::snprintf(buf, sizeof buf, "fit done: hausdorff %.6g (%.4f of bbox), %s", s.summary.hausdorff,
+                s.summary.hausdorff_normalised, ToString(s.summary.termination));
   Say(s, buf);
 }
 
@@ -313,8 +314,8 @@ cv::Mat Frame(const WindowState& s, const cv::Mat& background) {
       const cv::Scalar gap = s.check->closed ? cv::Scalar(130, 130, 130) : cv::Scalar(30, 30, 220);
       cv::line(canvas, s.stroke.back(), s.stroke.front(), gap, std::max(1, w - 1), cv::LINE_AA);
       for (const Crossing& c : s.check->crossings)
-        cv::circle(canvas, cv::Point2d(c.point.x(), c.point.y()), 4 * w, cv::Scalar(30, 30, 220),
-                   w, cv::LINE_AA);
+        cv::circle(canvas, cv::Point2d(c.point.x(), c.point.y()), 4 * w, cv::Scalar(30, 30, 220), w,
+                   cv::LINE_AA);
     }
   }
   cv::Mat shown;
@@ -361,8 +362,8 @@ int RunSketchWindow(const SketchWindowOptions& options) {
     throw Error(std::string("sketch window: cannot open a window: ") + e.what());
   }
   cv::setMouseCallback(options.window_name, OnMouse, &s);
-  Say(s, "window open (" + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
-             ")");
+  Say(s,
+      "window open (" + std::to_string(camera.width) + "x" + std::to_string(camera.height) + ")");
   bool quit = false, shown_once = false;
   while (!quit) {
     UpdateCheck(s);

@@ -94,8 +94,8 @@ PlotOptions Options(PlotKind kind, int width = 420, int height = 380) {
   return o;
 }
 
-const std::vector<PlotKind> kKinds = {PlotKind::kCycles,    PlotKind::kField,
-                                      PlotKind::kTransport, PlotKind::kCircles,
+const std::vector<PlotKind> kKinds = {PlotKind::kCycles,       PlotKind::kField,
+                                      PlotKind::kTransport,    PlotKind::kCircles,
                                       PlotKind::kTrajectories, PlotKind::kAll};
 
 TEST(PlotKind, NamesRoundTrip) {
@@ -166,7 +166,8 @@ TEST(RenderPlot, CyclesShowsEachCurveInItsColourWhereItLies) {
   }
   for (int k = 0; k < base.cols(); ++k) {
     const Eigen::Vector2d px = panel.SketchToPixel(base.col(k));
-    if (PixelDistance(panel, px, dense_learned) < 8 || PixelDistance(panel, px, sketch) < 8) continue;
+    if (PixelDistance(panel, px, dense_learned) < 8 || PixelDistance(panel, px, sketch) < 8)
+      continue;
     if (px.y() < panel.rect[1] + 0.4 * panel.rect[3]) continue;
     EXPECT_TRUE(ColourNear(plot.image, px, IsBlue)) << "base point " << k;
     ++blue_checked;
@@ -216,8 +217,7 @@ TEST(RenderPlot, TransportJoinsBasePointsToTheirImages) {
   const PlotPanel& panel = plot.panels[0];
   const Eigen::Matrix2Xd y = BaseSystem(model.base).SampleCycle(o.transport_lines);
   const Eigen::Matrix2Xd from = FromNormalised(model.normalisation, y);
-  const Eigen::Matrix2Xd to =
-      FromNormalised(model.normalisation, Policy(model).inn().Forward(y));
+  const Eigen::Matrix2Xd to = FromNormalised(model.normalisation, Policy(model).inn().Forward(y));
   int grey = 0, checked = 0;
   for (int k = 0; k < y.cols(); ++k) {
     EXPECT_TRUE(ColourNear(plot.image, panel.SketchToPixel(from.col(k)), IsBlue)) << k;
@@ -245,7 +245,8 @@ TEST(RenderPlot, CirclesPushesEachRadiusThroughF) {
   Eigen::Matrix2Xd c(2, 24);
   for (int k = 0; k < c.cols(); ++k) {
     const double phi = 2 * M_PI * k / c.cols();
-    c.col(k) = model.base.centre + 0.5 * model.base.radius * Eigen::Vector2d(std::cos(phi), std::sin(phi));
+    c.col(k) =
+        model.base.centre + 0.5 * model.base.radius * Eigen::Vector2d(std::cos(phi), std::sin(phi));
   }
   const Eigen::Matrix2Xd image = FromNormalised(model.normalisation, policy.inn().Forward(c));
   const Pixel ink = [](const Eigen::Vector3i& rgb) { return rgb.minCoeff() < 225; };
@@ -255,7 +256,8 @@ TEST(RenderPlot, CirclesPushesEachRadiusThroughF) {
 
 TEST(RenderPlot, TrajectoriesHasFourViewsWithTheCycleInEach) {
   const Model model = PerturbedModel();
-  const Plot plot = RenderPlot(model, Eigen::Matrix2Xd(2, 0), Options(PlotKind::kTrajectories, 700, 700));
+  const Plot plot =
+      RenderPlot(model, Eigen::Matrix2Xd(2, 0), Options(PlotKind::kTrajectories, 700, 700));
   ASSERT_EQ(plot.panels.size(), 4u);
   const Eigen::Matrix2Xd learned = Policy(model).LimitCycle(30);
   // Front view: the cycle itself. Every view: its projection of the cycle (at y = 0).
@@ -268,7 +270,8 @@ TEST(RenderPlot, TrajectoriesHasFourViewsWithTheCycleInEach) {
 }
 
 TEST(RenderPlot, AllIsAContactSheetOfEveryPanel) {
-  const Plot plot = RenderPlot(PerturbedModel(), TargetEllipse(), Options(PlotKind::kAll, 1200, 800));
+  const Plot plot =
+      RenderPlot(PerturbedModel(), TargetEllipse(), Options(PlotKind::kAll, 1200, 800));
   ASSERT_EQ(plot.panels.size(), 8u);
   // Panels do not overlap and lie inside the sheet.
   for (std::size_t i = 0; i < plot.panels.size(); ++i) {
@@ -279,8 +282,8 @@ TEST(RenderPlot, AllIsAContactSheetOfEveryPanel) {
     EXPECT_LE(r[1] + r[3], 800);
     for (std::size_t j = 0; j < i; ++j) {
       const Eigen::Vector4i q = plot.panels[j].rect;
-      const bool apart = r[0] + r[2] <= q[0] || q[0] + q[2] <= r[0] || r[1] + r[3] <= q[1] ||
-                         q[1] + q[3] <= r[1];
+      const bool apart =
+          r[0] + r[2] <= q[0] || q[0] + q[2] <= r[0] || r[1] + r[3] <= q[1] || q[1] + q[3] <= r[1];
       EXPECT_TRUE(apart) << i << " overlaps " << j;
     }
   }
@@ -346,8 +349,8 @@ struct OverlayFixture : ::testing::Test {
     const Eigen::Matrix3d R_CW = X_CW.linear();
     cv::eigen2cv(R_CW, R);
     cv::Rodrigues(R, rvec);
-    const cv::Mat tvec = (cv::Mat_<double>(3, 1) << X_CW.translation().x(),
-                          X_CW.translation().y(), X_CW.translation().z());
+    const cv::Mat tvec = (cv::Mat_<double>(3, 1) << X_CW.translation().x(), X_CW.translation().y(),
+                          X_CW.translation().z());
     cv::eigen2cv(scene.camera.K, K);
     cv::eigen2cv(Eigen::Matrix<double, 5, 1>(scene.camera.dist), dist);
     std::vector<cv::Point3d> in{{p_W.x(), p_W.y(), p_W.z()}};
@@ -384,8 +387,7 @@ TEST_F(OverlayFixture, DrawsTheSketchPixelsOnTheBackground) {
   Image background(640, 480, 0);
   for (std::size_t i = 0; i < background.bgr.size(); i += 3) background.bgr[i] = 90;  // blue-ish
   const Image image = RenderOverlay(model, scene, background);
-  for (int k = 0; k < 40; ++k)
-    EXPECT_TRUE(ColourNear(image, scene.pixels.col(k), IsGreen, 2)) << k;
+  for (int k = 0; k < 40; ++k) EXPECT_TRUE(ColourNear(image, scene.pixels.col(k), IsGreen, 2)) << k;
   // Far from everything the background is untouched.
   EXPECT_EQ(image.Rgb(635, 475), Eigen::Vector3i(0, 0, 90));
   EXPECT_THROW(RenderOverlay(model, scene, Image(100, 100)), InputError);
@@ -394,8 +396,8 @@ TEST_F(OverlayFixture, DrawsTheSketchPixelsOnTheBackground) {
 TEST_F(OverlayFixture, PointsBehindTheCameraAreLeftOut) {
   // Turn the surface so that half of the cycle lies behind the camera: no throw, an image.
   model.X_WS.translation() = Eigen::Vector3d(0, 0, 0.05);
-  model.X_WS.linear() =
-      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix() * model.X_WS.linear();
+  model.X_WS.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix() *
+                        model.X_WS.linear();
   const Image image = RenderOverlay(model, scene, std::nullopt);
   EXPECT_EQ(image.width, 640);
 }
@@ -406,7 +408,8 @@ struct PlotFiles : ::testing::Test {
   fs::path dir;
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir = fs::temp_directory_path() / ("sddt_plot_" + std::to_string(::getpid()) + "_" + info->name());
+    dir = fs::temp_directory_path() /
+          ("sddt_plot_" + std::to_string(::getpid()) + "_" + info->name());
     fs::remove_all(dir);
     fs::create_directories(dir);
   }
@@ -453,7 +456,8 @@ TEST_F(PlotFiles, CliPlotOverlayAndSketchErrors) {
   std::ofstream(Path("scene.json"))
       << R"({"camera": {"width": 320, "height": 240, "K": [[300, 0, 160], [0, 300, 120], [0, 0, 1]],)"
       << R"( "dist": [0, 0, 0, 0, 0], "T_world_camera": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0],)"
-      << R"( [0, 0, 0, 1]]}, "plane": {"point": [0, 0, 2], "normal": [0, 0, 1]}, "pixels": []})";
+      << R"( [0, 0, 0, 1]]}, "plane": {"point": [0, 0, 2], "normal": [0, 0, 1]},)"
+      << R"( "pixels": [[100, 100], [200, 100], [200, 150], [100, 150]]})";
   Model model = PerturbedModel();
   model.X_WS.linear() << 1, 0, 0, 0, 0, -1, 0, 1, 0;
   model.X_WS.translation() = Eigen::Vector3d(-10, 5, 30);  // the cycle around (0, 0, 30)

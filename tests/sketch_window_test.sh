@@ -37,12 +37,13 @@ wait_for() {
   done
 }
 
-# A 640x480 camera at the origin looking along +z at the wall z = 2.
+# A 640x480 camera at the origin looking along +z at the wall z = 2 (the pixels are ignored).
 cat >"$dir/scene.json" <<'JSON'
 {"camera": {"width": 640, "height": 480, "K": [[500, 0, 320], [0, 500, 240], [0, 0, 1]],
             "dist": [0, 0, 0, 0, 0],
             "T_world_camera": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]},
- "plane": {"point": [0, 0, 2], "normal": [0, 0, 1]}}
+ "plane": {"point": [0, 0, 2], "normal": [0, 0, 1]},
+ "pixels": [[320, 240]]}
 JSON
 
 "$sddt" sketch --scene "$dir/scene.json" -o "$dir/out" --max-time 8 >"$dir/log" 2>&1 &
@@ -57,14 +58,16 @@ done
 [ -n "$win" ] || fail "no window named 'sddt sketch'"
 sleep 1  # let the first frames be shown
 
+# Without a window manager the window sits where Qt put it; move in screen coordinates.
+eval "$(xdotool getwindowgeometry --shell "$win")"
 # A closed egg-shaped loop of 90 mouse positions around the image centre, drawn with button 1.
 moves=$(awk 'BEGIN { for (k = 0; k <= 90; ++k) { t = 2 * 3.14159265 * k / 90;
-  printf "mousemove --window %s %d %d sleep 0.02 ", W, 320 + 160 * cos(t), 240 - 110 * sin(t) * (1 + 0.25 * cos(t)) } }' W="$win")
-xdotool mousemove --window "$win" 480 240 sleep 0.2 mousedown 1 sleep 0.1 $moves sleep 0.1 mouseup 1
+  printf "mousemove %d %d sleep 0.02 ", X + 320 + 160 * cos(t), Y + 240 - 110 * sin(t) * (1 + 0.25 * cos(t)) } }' X="$X" Y="$Y")
+# shellcheck disable=SC2086  # $moves is a list of xdotool commands
+xdotool mousemove $((X + 480)) $((Y + 240)) sleep 0.2 mousedown 1 sleep 0.1 $moves sleep 0.1 mouseup 1
 wait_for "stroke of" 20
 sleep 0.5
-xdotool windowfocus "$win" 2>/dev/null
-xdotool mousemove --window "$win" 320 240 key Return
+xdotool key Return
 wait_for "fit started" 20
 wait_for "fit done" 180
 xdotool key s

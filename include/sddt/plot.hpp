@@ -102,13 +102,13 @@ Image RenderOverlay(const Model& model, const Scene& scene, const std::optional<
 // projects it onto the scene's plane, validates and fits it, `s` saves sketch.csv and model.json
 // into output_dir, `r` restarts, Esc (or closing the window) quits.
 struct SketchWindowOptions {
-  Scene scene;                  // camera and plane (its pixels are ignored)
-  std::optional<Image> image;   // background, the camera's size; none: neutral grey
+  Scene scene;                 // camera and plane (its pixels are ignored)
+  std::optional<Image> image;  // background, the camera's size; none: neutral grey
   std::string output_dir = ".";
   std::string window_name = "sddt sketch";
-  FitOptions fit;               // the CLI keeps it short (a small network, max 20 s)
+  FitOptions fit;  // the CLI keeps it short (a small network, max 20 s)
   int max_display_width = 1280, max_display_height = 900;  // larger images are shown scaled
-  bool verbose = true;          // status changes on stdout (the xdotool test waits for them)
+  bool verbose = true;  // status changes on stdout (the xdotool test waits for them)
   bool IsValid(std::string* why) const;
 };
 // Returns the exit code (0 after Esc). Throws sddt::Error when no window can be opened.

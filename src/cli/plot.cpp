@@ -50,8 +50,8 @@ Command SetupPlot(CLI::App& app) {
             }
             const Plot plot = RenderPlot(model, sketch, options);
             WriteImage(plot.image, o->output);
-            std::cout << "wrote " << o->output << " (" << o->kind << ", " << plot.image.width
-                      << "x" << plot.image.height << ")\n";
+            std::cout << "wrote " << o->output << " (" << o->kind << ", " << plot.image.width << "x"
+                      << plot.image.height << ")\n";
             return static_cast<int>(kExitOk);
           }};
 }

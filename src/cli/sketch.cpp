@@ -2,14 +2,37 @@
 // stroke on the camera image; Enter projects it onto the scene's plane, validates and fits it
 // (a short fit), and overlays the learned cycle; `s` saves DIR/sketch.csv (surface units),
 // DIR/model.json and DIR/overlay.png; `r` restarts; Esc quits.
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "cli/command.hpp"
+#include "sddt/camera.hpp"
+#include "sddt/error.hpp"
 #include "sddt/plot.hpp"
 
 namespace sddt::cli {
 namespace {
+
+// A scene for drawing needs only the camera and the plane: the scene reader insists on pixels,
+// so a scene without them gets one placeholder pixel (the window replaces them by the stroke).
+Scene ReadDrawingScene(const std::string& path, const std::string& camera_path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open the scene file");
+  std::stringstream text;
+  text << in.rdbuf();
+  nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
+  if (j.is_object() && (!j.contains("pixels") || (j["pixels"].is_array() && j["pixels"].empty())))
+    j["pixels"] = nlohmann::json::array({nlohmann::json::array({0.0, 0.0})});
+  const std::string fixed = j.is_discarded() ? text.str() : j.dump();
+  std::optional<PinholeCamera> intrinsics;
+  if (!camera_path.empty()) intrinsics = ReadCameraFile(camera_path);
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  return ReadSceneText(fixed, path, dir.empty() ? "." : dir, intrinsics);
+}
 
 Command SetupSketch(CLI::App& app) {
   struct Options {
@@ -46,7 +69,7 @@ Command SetupSketch(CLI::App& app) {
   sub->add_flag("-q,--quiet", o->quiet, "No status lines on stdout");
   return {sub, [o]() {
             SketchWindowOptions window = o->window;
-            window.scene = o->camera.empty() ? ReadScene(o->scene) : ReadScene(o->scene, o->camera);
+            window.scene = ReadDrawingScene(o->scene, o->camera);
             if (!o->image.empty()) window.image = ReadImage(o->image);
             window.output_dir = o->output;
             window.verbose = !o->quiet;
