@@ -4,12 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "backend.hpp"
 #include "hausdorff_problem.hpp"
+#include "sddt/admissibility.hpp"
 #include "sddt/error.hpp"
 #include "sddt/polyline_distance.hpp"
 #include "sddt/sketch.hpp"
@@ -24,6 +26,12 @@ const std::vector<std::string>& SolverNames() {
                                                  "nlopt-ccsaq",  "nlopt-slsqp", "nlopt-auglag",
                                                  "lbfgs-smooth", "adam"};
   return names;
+}
+
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 double BoundingBoxDiagonal(const Eigen::Matrix2Xd& points) {
@@ -59,6 +67,26 @@ Eigen::VectorXd InitialPhases(const Eigen::Matrix2Xd& samples, int direction) {
   return phases;
 }
 
+// A smooth start, then an epigraph finish on the exact max from where it ended.
+solvers::BackendResult SmoothThenEpigraph(solvers::BackendContext& context,
+                                          const Eigen::VectorXd& x0, const std::string& finisher) {
+  solvers::BackendResult smooth = solvers::RunSmoothLbfgs(context, x0);
+  if (smooth.termination == FitTermination::kFailure || context.TimeUp()) return smooth;
+  solvers::BackendResult finish = finisher == "ipopt" ? solvers::RunIpopt(context, smooth.x)
+                                                      : solvers::RunNlopt(context, smooth.x, "mma");
+  finish.iterations += smooth.iterations;
+  finish.function_evaluations += smooth.function_evaluations;
+  finish.jacobian_evaluations += smooth.jacobian_evaluations;
+  finish.backend_status = smooth.backend_status + "; " + finish.backend_status;
+  if (finish.termination == FitTermination::kFailure) {
+    // A failed finish must not discard a usable smooth fit.
+    smooth.backend_status = finish.backend_status;
+    smooth.message = "epigraph finish failed (" + finish.message + "); smooth result kept";
+    return smooth;
+  }
+  return finish;
+}
+
 solvers::BackendResult RunBackend(const std::string& solver, solvers::BackendContext& context,
                                   const Eigen::VectorXd& x0) {
   if (solver == "ipopt") return solvers::RunIpopt(context, x0);
@@ -66,24 +94,12 @@ solvers::BackendResult RunBackend(const std::string& solver, solvers::BackendCon
   if (solver == "nlopt-ccsaq") return solvers::RunNlopt(context, x0, "ccsaq");
   if (solver == "nlopt-slsqp") return solvers::RunNlopt(context, x0, "slsqp");
   if (solver == "nlopt-auglag") return solvers::RunNlopt(context, x0, "auglag");
-  if (solver == "lbfgs-smooth") return solvers::RunSmoothLbfgs(context, x0);
   if (solver == "adam") return solvers::RunAdam(context, x0);
-  // The default pipeline (evidence in solvers/README.md): the smooth surrogate does the bulk of the
-  // work cheaply; an epigraph finish on the exact max then trims the worst distances.
-  solvers::BackendResult smooth = solvers::RunSmoothLbfgs(context, x0);
-  if (smooth.termination == FitTermination::kFailure || context.TimeUp()) return smooth;
-  solvers::BackendResult finish = solvers::RunIpopt(context, smooth.x);
-  finish.iterations += smooth.iterations;
-  finish.function_evaluations += smooth.function_evaluations;
-  finish.jacobian_evaluations += smooth.jacobian_evaluations;
-  finish.backend_status = smooth.backend_status + "; " + finish.backend_status;
-  if (finish.termination == FitTermination::kFailure) {
-    // Keep the smooth result: a failed finish must not discard a usable fit.
-    smooth.backend_status = finish.backend_status;
-    smooth.message = "epigraph finish failed (" + finish.message + "); smooth result kept";
-    return smooth;
-  }
-  return finish;
+  if (solver == "smooth+ipopt") return SmoothThenEpigraph(context, x0, "ipopt");
+  if (solver == "smooth+mma") return SmoothThenEpigraph(context, x0, "mma");
+  // "lbfgs-smooth", and the default pipeline (evidence in solvers/README.md): the smooth surrogate
+  // with temperature continuation; the epigraph finishes above measured no better per second.
+  return solvers::RunSmoothLbfgs(context, x0);
 }
 
 }  // namespace
@@ -144,7 +160,8 @@ std::string FitSummary::BriefReport() const {
   out << "sddt fit: " << solver << ", " << ToString(termination) << " (" << backend_status
       << "), H = " << std::setprecision(6) << hausdorff << " (" << std::setprecision(4)
       << hausdorff_normalised << " of the bbox diagonal), " << iterations << " iterations, "
-      << std::setprecision(3) << total_time_in_seconds << " s";
+      << std::setprecision(3) << total_time_in_seconds << " s (CPU " << cpu_time_in_seconds
+      << " s)";
   return out.str();
 }
 
@@ -161,6 +178,7 @@ std::string FitSummary::FullReport() const {
       << "  function evaluations      " << function_evaluations << "\n"
       << "  jacobian evaluations      " << jacobian_evaluations << "\n"
       << "  total time (s)            " << total_time_in_seconds << "\n"
+      << "  CPU time (s)              " << cpu_time_in_seconds << "\n"
       << "  Hausdorff (sketch units)  " << std::setprecision(8) << hausdorff << "\n"
       << "  Hausdorff / bbox diagonal " << hausdorff_normalised << "\n"
       << "  sketch -> cycle           " << sketch_to_cycle << "\n"
@@ -180,6 +198,7 @@ std::string FitSummary::ToJson() const {
   j["function_evaluations"] = function_evaluations;
   j["jacobian_evaluations"] = jacobian_evaluations;
   j["total_time_in_seconds"] = total_time_in_seconds;
+  j["cpu_time_in_seconds"] = cpu_time_in_seconds;
   j["hausdorff"] = hausdorff;
   j["hausdorff_normalised"] = hausdorff_normalised;
   j["sketch_to_cycle"] = sketch_to_cycle;
@@ -202,6 +221,11 @@ Model Fit(const Eigen::Matrix2Xd& sketch, const FitOptions& options, FitSummary*
   if (sketch.cols() < 3 || !sketch.allFinite()) {
     throw InputError("fit: the sketch needs at least 3 finite points");
   }
+  // Refused before any solver runs; a small gap is closed and duplicates dropped as validate does.
+  const AdmissibilityReport admissibility = CheckAdmissibility(sketch);
+  if (!admissibility.admissible) {
+    throw InadmissibleSketch("fit: the sketch is not admissible:\n" + admissibility.ToText());
+  }
   FitSummary local;
   FitSummary& s = summary ? *summary : local;
   s = FitSummary();
@@ -209,11 +233,12 @@ Model Fit(const Eigen::Matrix2Xd& sketch, const FitOptions& options, FitSummary*
   s.architecture = options.architecture.Describe();
   s.num_parameters = options.architecture.NumParameters();
   const auto start = solvers::BackendContext::Clock::now();
+  const double cpu_start = ThreadCpuSeconds();
 
   // Normalise: centroid at the origin, mean radius 1, so the base cycle is the unit circle and
   // every tolerance below is relative to the sketch's size.
-  const Normalisation normalisation = NormaliseSketch(sketch);
-  const Eigen::Matrix2Xd polyline = ToNormalised(normalisation, sketch);
+  const Normalisation normalisation = NormaliseSketch(admissibility.cleaned);
+  const Eigen::Matrix2Xd polyline = ToNormalised(normalisation, admissibility.cleaned);
   const int direction = SignedArea(polyline) >= 0.0 ? +1 : -1;
 
   solvers::ProblemSetup setup;
@@ -256,7 +281,7 @@ Model Fit(const Eigen::Matrix2Xd& sketch, const FitOptions& options, FitSummary*
     s.message = "the solver returned non-finite parameters";
   } else {
     const HausdorffResult h = problem.ExactHausdorff(result.x);
-    const double diagonal = BoundingBoxDiagonal(sketch);
+    const double diagonal = BoundingBoxDiagonal(admissibility.cleaned);
     s.hausdorff = h.value * normalisation.scale;
     s.sketch_to_cycle = h.a_to_b * normalisation.scale;
     s.cycle_to_sketch = h.b_to_a * normalisation.scale;
@@ -268,6 +293,7 @@ Model Fit(const Eigen::Matrix2Xd& sketch, const FitOptions& options, FitSummary*
   }
   s.total_time_in_seconds =
       std::chrono::duration<double>(solvers::BackendContext::Clock::now() - start).count();
+  s.cpu_time_in_seconds = ThreadCpuSeconds() - cpu_start;
   return model;
 }
 

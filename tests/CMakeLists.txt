@@ -18,3 +18,11 @@ gtest_discover_tests(sddt_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 add_test(NAME sketch_window
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sketch_window_test.sh $<TARGET_FILE:sddt_cli>)
 set_tests_properties(sketch_window PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# find_package(sddt) from an installed tree, in a project of its own (a sanitized library would
+# need the sanitizer runtime in the consumer too, so that build skips it).
+if(NOT SDDT_SANITIZE)
+  add_test(NAME install_consumer
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
+endif()

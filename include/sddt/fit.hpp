@@ -27,7 +27,8 @@ struct FitIteration {
 
 struct FitOptions {
   // "default" (the measured best pipeline, see solvers/README.md), "ipopt", "nlopt-mma",
-  // "nlopt-ccsaq", "nlopt-slsqp", "nlopt-auglag", "lbfgs-smooth", "adam".
+  // "nlopt-ccsaq", "nlopt-slsqp", "nlopt-auglag", "lbfgs-smooth", "adam", and the pipelines
+  // "smooth+ipopt", "smooth+mma" (the smooth surrogate, then an epigraph finish).
   std::string solver = "default";
   InnArchitecture architecture = DefaultArchitecture();
   int sketch_samples = 256;      // n: sketch points resampled by arc length
@@ -78,9 +79,10 @@ struct FitSummary {
   std::string ToJson() const;
 };
 
-// Fits a model to a sketch (at least 3 points, the closed polyline in the user's units; it
-// should have passed CheckAdmissibility). The returned model maps the learned cycle back into
-// the sketch's units. Throws sddt::InputError for invalid options.
+// Fits a model to a sketch (the closed polyline in the user's units). The sketch is checked with
+// CheckAdmissibility first (default options; a small gap is closed, duplicates dropped): an
+// inadmissible one throws sddt::InadmissibleSketch before any solver runs. The returned model maps
+// the learned cycle back into the sketch's units. Throws sddt::InputError for invalid options.
 Model Fit(const Eigen::Matrix2Xd& sketch, const FitOptions& options, FitSummary* summary);
 
 // Exact Hausdorff distance between a model's learned cycle and a sketch polyline, both in sketch

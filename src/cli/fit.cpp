@@ -40,7 +40,7 @@ Command SetupFit(CLI::App& app) {
   sub->add_option("-o,--output", o->output, "Model file to write (only on success)")->required();
   sub->add_option("--solver", o->fit.solver,
                   "default | ipopt | nlopt-mma | nlopt-ccsaq | nlopt-slsqp | nlopt-auglag | "
-                  "lbfgs-smooth | adam")
+                  "lbfgs-smooth | adam | smooth+ipopt | smooth+mma")
       ->capture_default_str();
   sub->add_option("--blocks", o->fit.architecture.blocks, "Coupling blocks")
       ->check(CLI::Range(1, 256))
