@@ -74,8 +74,10 @@ std::vector<Trajectory> RolloutImpl(const VectorField& field, const Eigen::Matri
       } else {
         auto stepper = odeint::make_dense_output(options.abs_tol, options.rel_tol,
                                                  odeint::runge_kutta_dopri5<State>());
-        odeint::integrate_times(stepper, system, x, times.begin(), times.end(), options.dt,
-                                observe);
+        // A small first step: a first trial step of the full sample spacing from a stiff start
+        // can overflow, and a NaN error estimate would not be rejected by the controller.
+        odeint::integrate_times(stepper, system, x, times.begin(), times.end(),
+                                std::min(options.dt, 1e-3), observe);
       }
     } catch (const Error&) {
       throw;

@@ -60,7 +60,8 @@ TEST_P(BaseSystemCases, PlanarJacobianMatchesFiniteDifferences) {
       const Eigen::Vector2d e = h * Eigen::Vector2d::Unit(j);
       fd.col(j) = (g.PlanarVelocity(p + e) - g.PlanarVelocity(p - e)) / (2 * h);
     }
-    EXPECT_LT((g.PlanarJacobian(p) - fd).cwiseAbs().maxCoeff(), 1e-7) << p.transpose();
+    const Eigen::Matrix2d J = g.PlanarJacobian(p);
+    EXPECT_LT((J - fd).cwiseAbs().maxCoeff(), 1e-8 * (1.0 + J.cwiseAbs().maxCoeff())) << p.transpose();
   }
 }
 
