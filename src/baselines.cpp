@@ -30,6 +30,7 @@ double BboxDiagonal(const Eigen::Matrix2Xd& points) {
 // A circle as a closed polyline fine enough that its chord error (r (1 - cos(pi / n))) is below
 // 2e-5 r, far under any Hausdorff difference that matters here.
 constexpr int kCircleVertices = 512;
+constexpr int kObjectiveSamples = 1024;
 
 Eigen::Matrix2Xd CirclePolyline(const Eigen::Vector2d& centre, double radius) {
   Eigen::Matrix2Xd circle(2, kCircleVertices);
@@ -76,18 +77,44 @@ BaseCircleResult FitBaseCircle(const Eigen::Matrix2Xd& sketch, const BaseCircleO
   // Work in normalised coordinates (centroid at 0, mean radius 1): scale-free tolerances.
   const Normalisation n = NormaliseSketch(sketch);
   const Eigen::Matrix2Xd u = ToNormalised(n, sketch);
-  const double tolerance = 1e-7;  // normalised units, on each objective value
+  const double tolerance = 1e-7;  // normalised units, of the reported HausdorffPolylines
 
   BaseCircleResult result;
   int evaluations = 0;
+  // The objective the simplex sees: sketch -> circle exactly (|p - c| - r is largest at a vertex,
+  // r - |p - c| at a segment's point closest to c), circle -> sketch at kObjectiveSamples points
+  // of the circle against the sketch's AABB tree (built once; a lower bound within half the
+  // spacing, the distance being 1-Lipschitz along the circle). Far cheaper than
+  // HausdorffPolylines per evaluation; the reported value below is HausdorffPolylines'.
+  const PolylineDistance to_sketch(u);
+  Eigen::Matrix2Xd samples(2, kObjectiveSamples);
+  Eigen::VectorXd distance;
   auto objective = [&](const std::vector<double>& x) {
     ++evaluations;
-    if (!(x[2] > 0.0)) return 1e6;
-    return HausdorffPolylines(CirclePolyline(Eigen::Vector2d(x[0], x[1]), x[2]), u, tolerance)
-        .value;
+    const double r = x[2];
+    if (!(r > 0.0)) return 1e6;
+    const Eigen::Vector2d c(x[0], x[1]);
+    double h = 0.0;
+    const Eigen::Index m = u.cols();
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const Eigen::Vector2d a = u.col(i), b = u.col((i + 1) % m);
+      h = std::max(h, (a - c).norm() - r);
+      const Eigen::Vector2d ab = b - a;
+      const double len2 = ab.squaredNorm();
+      const double t = len2 > 0.0 ? std::clamp((c - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+      h = std::max(h, r - (a + t * ab - c).norm());
+    }
+    for (int k = 0; k < kObjectiveSamples; ++k) {
+      const double phi = 2.0 * M_PI * k / kObjectiveSamples;
+      samples.col(k) = c + r * Eigen::Vector2d(std::cos(phi), std::sin(phi));
+    }
+    to_sketch.Query(samples, &distance);
+    return std::max(h, distance.maxCoeff());
   };
   std::vector<double> x = {0.0, 0.0, 1.0};  // centroid, mean radius
-  result.initial_hausdorff = objective(x) * n.scale;
+  result.initial_hausdorff =
+      HausdorffPolylines(CirclePolyline(Eigen::Vector2d::Zero(), 1.0), u, tolerance).value *
+      n.scale;
 
   const nlopt::algorithm algorithm =
       options.algorithm == "sbplx" ? nlopt::LN_SBPLX : nlopt::LN_NELDERMEAD;

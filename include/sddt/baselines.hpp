@@ -21,8 +21,8 @@ namespace sddt {
 struct BaseCircleOptions {
   // NLopt derivative-free local optimiser: "sbplx" (LN_SBPLX) or "neldermead" (LN_NELDERMEAD).
   std::string algorithm = "sbplx";
-  int max_evaluations = 1500;
-  double relative_tolerance = 1e-7;  // xtol_rel on (centre, radius), normalised coordinates
+  int max_evaluations = 1000;
+  double relative_tolerance = 1e-6;  // xtol_rel on (centre, radius), normalised coordinates
   int restarts = 1;                  // fresh simplex around the best point (nonsmooth objective)
   bool IsValid(std::string* why) const;
 };
@@ -37,8 +37,10 @@ struct BaseCircleResult {
   double total_time_in_seconds = 0.0;
 };
 
-// Minimises the exact Hausdorff distance (HausdorffPolylines, a finely sampled circle against the
-// sketch polyline) over (centre, radius), from the centroid and the mean radius of the sketch.
+// Minimises the Hausdorff distance between the circle and the sketch polyline over (centre,
+// radius), from the centroid and the mean radius of the sketch: the sketch -> circle part exactly,
+// the circle -> sketch part on 1024 circle points (within 0.0031 r); the result's distances are
+// HausdorffPolylines' (a 512-gon circle against the sketch, exact to 1e-7 mean radii).
 // Deterministic. Throws sddt::InputError for a degenerate sketch or invalid options.
 BaseCircleResult FitBaseCircle(const Eigen::Matrix2Xd& sketch,
                                const BaseCircleOptions& options = BaseCircleOptions());
