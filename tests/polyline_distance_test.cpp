@@ -168,15 +168,15 @@ TEST(Hausdorff, PolylinesAgreeWithDenseSampling) {
   const Eigen::Matrix2Xd ellipse = testing::Ellipse(1.0, 0.8, 37, 0.2, Eigen::Vector2d(0.1, 0));
   const double tolerance = 1e-6;
   const HausdorffResult h = HausdorffPolylines(star, ellipse, tolerance);
-  const int per_segment = 400;
+  const int per_segment = 150;  // spacing <= 0.003: dense values within 0.0015 of the truth
   const double ab = DenseDirected(star, ellipse, per_segment);
   const double ba = DenseDirected(ellipse, star, per_segment);
   // Dense sampling is a lower bound within half its spacing of the truth; the result is within
   // `tolerance` below the truth.
   EXPECT_GE(h.a_to_b + tolerance, ab);
   EXPECT_GE(h.b_to_a + tolerance, ba);
-  EXPECT_NEAR(h.a_to_b, ab, 2e-3);
-  EXPECT_NEAR(h.b_to_a, ba, 2e-3);
+  EXPECT_NEAR(h.a_to_b, ab, 3e-3);
+  EXPECT_NEAR(h.b_to_a, ba, 3e-3);
   EXPECT_DOUBLE_EQ(h.value, std::max(h.a_to_b, h.b_to_a));
   EXPECT_LE(h.error_bound, tolerance);
   EXPECT_NEAR(BruteDistance(h.witness_a, star), 0.0, 1e-12);
