@@ -68,6 +68,9 @@ struct FitSummary {
   int function_evaluations = -1;
   int jacobian_evaluations = -1;
   double total_time_in_seconds = -1.0;
+  // CPU time of the fitting thread: on a shared, loaded machine a fairer measure of the work than
+  // the wall time (Fit is single-threaded).
+  double cpu_time_in_seconds = -1.0;
   double hausdorff = -1.0;                                // sketch units
   double hausdorff_normalised = -1.0;                     // / bounding-box diagonal of the sketch
   double sketch_to_cycle = -1.0, cycle_to_sketch = -1.0;  // directed parts, sketch units
