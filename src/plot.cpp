@@ -282,6 +282,7 @@ void Axes::Legend(const std::vector<LegendEntry>& entries, const Eigen::Matrix2X
     if (best_count < 0 || count < best_count) best_count = count, best = r;
   }
   if (best_count < 0) return;
+  panel_.legend = Eigen::Vector4i(best.x, best.y, best.width, best.height);
   cv::Mat roi = image_(best);
   cv::Mat white(roi.size(), roi.type(), cv::Scalar(255, 255, 255));
   cv::addWeighted(roi, 0.15, white, 0.85, 0.0, roi);

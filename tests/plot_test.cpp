@@ -160,7 +160,7 @@ TEST(RenderPlot, CyclesShowsEachCurveInItsColourWhereItLies) {
   for (int k = 0; k < sketch.cols(); k += 5) {
     const Eigen::Vector2d px = panel.SketchToPixel(sketch.col(k));
     if (PixelDistance(panel, px, dense_learned) < 8) continue;
-    if (px.y() < panel.rect[1] + 0.4 * panel.rect[3]) continue;  // the legend sits in a top corner
+    if (panel.InLegend(px)) continue;
     EXPECT_TRUE(ColourNear(plot.image, px, IsGreen)) << "sketch point " << k;
     ++green_checked;
   }
@@ -168,7 +168,7 @@ TEST(RenderPlot, CyclesShowsEachCurveInItsColourWhereItLies) {
     const Eigen::Vector2d px = panel.SketchToPixel(base.col(k));
     if (PixelDistance(panel, px, dense_learned) < 8 || PixelDistance(panel, px, sketch) < 8)
       continue;
-    if (px.y() < panel.rect[1] + 0.4 * panel.rect[3]) continue;
+    if (panel.InLegend(px)) continue;
     EXPECT_TRUE(ColourNear(plot.image, px, IsBlue)) << "base point " << k;
     ++blue_checked;
   }
@@ -311,8 +311,12 @@ TEST(RenderPlot, EveryKindRendersForAFittedModel) {
   // The fitted cycle hugs the square: green or red along the sketch.
   const Plot plot = RenderPlot(model, sketch, Options(PlotKind::kCycles, 500, 500));
   const Pixel red_or_green = [](const Eigen::Vector3i& c) { return IsRed(c) || IsGreen(c); };
-  for (int k = 0; k < sketch.cols(); k += 10)
-    EXPECT_TRUE(ColourNear(plot.image, plot.panels[0].SketchToPixel(sketch.col(k)), red_or_green));
+  const PlotPanel& panel = plot.panels[0];
+  EXPECT_GT(panel.legend[2], 0);
+  for (int k = 0; k < sketch.cols(); k += 10) {
+    const Eigen::Vector2d px = panel.SketchToPixel(sketch.col(k));
+    if (!panel.InLegend(px)) EXPECT_TRUE(ColourNear(plot.image, px, red_or_green)) << k;
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

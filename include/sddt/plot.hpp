@@ -67,6 +67,13 @@ struct PlotPanel {
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();
   double pixels_per_unit = 1.0;
   Eigen::Vector4i rect = Eigen::Vector4i::Zero();  // x, y, width, height of the plot area
+  Eigen::Vector4i legend = Eigen::Vector4i::Zero();  // the legend box (x, y, w, h); 0: none
+
+  // Is the pixel inside the legend box (grown by `margin` pixels)?
+  bool InLegend(const Eigen::Vector2d& px, double margin = 3.0) const {
+    return legend[2] > 0 && px.x() >= legend[0] - margin && px.y() >= legend[1] - margin &&
+           px.x() <= legend[0] + legend[2] + margin && px.y() <= legend[1] + legend[3] + margin;
+  }
 
   Eigen::Vector2d ToPixel(const Eigen::Vector3d& p_S) const;
   // A sketch point (a, b) = surface point (a, 0, b).
