@@ -170,8 +170,10 @@ void RoundBenchmark(benchmark::State& state, const InnArchitecture& architecture
     BackendContext context(options, problem, BackendContext::Clock::now(), 1e9, &log);
     NloptSettings unlimited;  // measure SLSQP past its refusal threshold
     unlimited.slsqp_max_variables = 1 << 30;
+    IpoptSettings uncapped;  // exactly range(1) live rows
+    uncapped.max_live_rows = 0;
     const BackendResult r = algorithm == "ipopt"
-                                ? RunIpopt(context, x)
+                                ? RunIpoptWithSettings(context, x, uncapped)
                                 : RunNloptWithSettings(context, x, algorithm, unlimited);
     total_seconds += context.ElapsedSeconds();
     total_iterations += std::max(1, r.iterations);
@@ -184,14 +186,14 @@ void RoundBenchmark(benchmark::State& state, const InnArchitecture& architecture
 }
 
 void BM_IpoptIteration(benchmark::State& state) {
-  RoundBenchmark(state, Architecture(static_cast<int>(state.range(0))), "ipopt", 10);
+  RoundBenchmark(state, Architecture(static_cast<int>(state.range(0))), "ipopt", 4);
 }
 BENCHMARK(BM_IpoptIteration)
     ->ArgsProduct({{0, 1, 2}, {160}})
     ->Args({1, 40})
     ->Args({1, 320})
     ->Unit(benchmark::kMillisecond)
-    ->Iterations(2);
+    ->Iterations(1);
 
 void BM_MmaEvaluation(benchmark::State& state) {
   RoundBenchmark(state, Architecture(static_cast<int>(state.range(0))), "mma", 20);
@@ -201,7 +203,7 @@ BENCHMARK(BM_MmaEvaluation)
     ->Args({1, 40})
     ->Args({1, 320})
     ->Unit(benchmark::kMillisecond)
-    ->Iterations(2);
+    ->Iterations(1);
 
 // SLSQP on 3 blocks of 1-layer subnets of width range(0): P = 6 (8 w + 2); its dense BFGS and
 // least-squares matrices grow with the square of the variable count.

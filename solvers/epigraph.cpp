@@ -368,10 +368,6 @@ BackendResult SolveEpigraph(BackendContext& context, const Eigen::VectorXd& x0,
     }
     failed_rounds = 0;
     x = x_next;
-    if (radius > 0.0) {
-      radius = std::min(options.max_trust_radius, 2.0 * radius);
-      phase_radius = std::min(1.5, 1.5 * phase_radius);
-    }
     if (outcome.termination == FitTermination::kConvergence && feasible) {
       converged = true;
       stop_reason = "converged: every term within tolerance of the epigraph level";
@@ -379,6 +375,13 @@ BackendResult SolveEpigraph(BackendContext& context, const Eigen::VectorXd& x0,
     }
     const double improvement = (merit_start - merit_next) / std::max(merit_start, 1e-300);
     stalled = improvement < options.stall_tolerance ? stalled + 1 : 0;
+    if (radius > 0.0) {
+      // Grow after real progress; shrink after a round that barely moved (near a good fit the
+      // first steps of a wide box are rejected and the round ends where it started).
+      const double factor = stalled > 0 ? 0.25 : 2.0;
+      radius = std::min(options.max_trust_radius, factor * radius);
+      phase_radius = std::clamp(phase_radius * (stalled > 0 ? 0.5 : 1.5), 0.02, 1.5);
+    }
     if (stalled >= options.stall_rounds) {
       // No progress for several rounds: converged only if the backend says so and no term
       // outside the live set exceeds the level.

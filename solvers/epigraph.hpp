@@ -144,7 +144,7 @@ struct EpigraphDriverOptions {
   int max_iterations = 0;         // total inner iterations; 0: unlimited (time bound)
   double tolerance = 1e-6;        // relative feasibility of the non-live terms
   double stall_tolerance = 1e-4;  // relative improvement per round below which progress stalls
-  int stall_rounds = 2;           // consecutive stalled rounds that end the solve
+  int stall_rounds = 4;           // consecutive stalled rounds that end the solve
   // Trust region on theta (max-norm) and on the live phases, per round. Without it the terms
   // that are not live drift freely (the network has far more parameters than live rows): the
   // radius doubles after a round that lowers the true objective and shrinks after one that does

@@ -315,5 +315,41 @@ TEST(EpigraphBackends, SlsqpRefusesLargeNetworksAndUnknownAlgorithmsAreErrors) {
   EXPECT_TRUE(log.empty());  // refused before any evaluation
 }
 
+// --- Through Fit(): the dispatch in solvers/fit.cpp ------------------------------------------
+
+class EpigraphFit : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EpigraphFit, FitDispatchesAndImprovesOnTheIdentity) {
+  const Eigen::Matrix2Xd sketch = TestEllipse();
+  FitOptions options;
+  options.solver = GetParam();
+  options.architecture = SmallArchitecture();
+  options.sketch_samples = 64;
+  options.cycle_samples = 64;
+  options.active_constraints = 32;
+  options.max_iterations = 80;
+  options.max_time_in_seconds = 30.0;
+  FitSummary summary;
+  Fit(sketch, options, &summary);
+  SCOPED_TRACE(summary.BriefReport() + " | " + summary.message);
+  EXPECT_TRUE(summary.IsSolutionUsable());
+  EXPECT_EQ(summary.solver, GetParam());
+  EXPECT_FALSE(summary.backend_status.empty());
+  EXPECT_GT(summary.iterations, 0);
+  EXPECT_FALSE(summary.log.empty());
+  EXPECT_NE(summary.log.front().stage.find(GetParam() == "ipopt" ? "ipopt" : "nlopt-"),
+            std::string::npos);
+  // The identity map leaves H / diagonal ~ 0.11 on this ellipse.
+  EXPECT_LT(summary.hausdorff_normalised, 0.06);
+  EXPECT_GT(summary.hausdorff_normalised, 0.0);
+}
+
+std::string SolverTestName(const ::testing::TestParamInfo<std::string>& param) {
+  return param.param == "ipopt" ? "ipopt" : "nlopt_mma";
+}
+
+INSTANTIATE_TEST_SUITE_P(Solvers, EpigraphFit, ::testing::Values("ipopt", "nlopt-mma"),
+                         SolverTestName);
+
 }  // namespace
 }  // namespace sddt::solvers

@@ -174,7 +174,9 @@ class IpoptRoundSolver : public EpigraphRoundSolver {
 
   std::string name() const override { return "ipopt"; }
   int default_round_iterations() const override {
-    return settings_.round_iterations > 0 ? settings_.round_iterations : 40;
+    // Measured on the default network (30 iterations, ellipse): rounds of 10 reach 0.21,
+    // rounds of 40 reach 0.27 (the live set and trust radius adapt more often).
+    return settings_.round_iterations > 0 ? settings_.round_iterations : 10;
   }
 
   EpigraphRoundOutcome Solve(EpigraphSubproblem& sub, int max_iterations, double time_in_seconds,

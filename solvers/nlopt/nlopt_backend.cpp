@@ -91,7 +91,9 @@ class NloptRoundSolver : public EpigraphRoundSolver {
   std::string name() const override { return "nlopt-" + algorithm_; }
   int default_round_iterations() const override {
     if (settings_.round_evaluations > 0) return settings_.round_evaluations;
-    return id_ == nlopt::AUGLAG ? 400 : 60;
+    // Short rounds: the live set and the trust radius adapt more often (measured: 100
+    // MMA evaluations on the default network reach 0.019 with rounds of 10, 0.057 with 60).
+    return id_ == nlopt::AUGLAG ? 400 : 10;
   }
 
   EpigraphRoundOutcome Solve(EpigraphSubproblem& sub, int max_iterations, double time_in_seconds,

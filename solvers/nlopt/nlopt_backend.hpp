@@ -15,9 +15,11 @@ struct NloptSettings {
   double constraint_tolerance = 1e-9;  // on the scaled constraints (t ~ 1)
   // MMA / CCSA-Q solve a dual problem in the m multipliers at each inner iteration, every dual
   // evaluation O(m n); NLopt's defaults (ftol 1e-14, 100000 evaluations) make that dual cost
-  // dominate by far, so it is solved loosely (measured in bench/epigraph_bench.cpp).
+  // dominate by far (365 ms per evaluation at P = 828, 64 rows), so it is solved loosely:
+  // 10 dual evaluations cost 62 ms per MMA evaluation at P = 4128, 160 rows, 50 cost 265 ms,
+  // with the same progress over 40 evaluations.
   double dual_ftol_rel = 1e-5;
-  int dual_maxeval = 50;
+  int dual_maxeval = 10;
   // SLSQP keeps dense (variables x variables) BFGS and least-squares matrices and its
   // iteration costs ~n^3: measured 50 ms per iteration at ~400 variables (P = 368 plus live
   // phases), so ~0.5-1 s at 800 and more beyond: refused above this many variables.
