@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -166,6 +167,7 @@ void RoundBenchmark(benchmark::State& state, const InnArchitecture& architecture
   double total_seconds = 0.0;
   std::string status;
   for (auto _ : state) {
+    const std::clock_t cpu0 = std::clock();
     std::vector<FitIteration> log;
     BackendContext context(options, problem, BackendContext::Clock::now(), 1e9, &log);
     NloptSettings unlimited;  // measure SLSQP past its refusal threshold
@@ -175,7 +177,8 @@ void RoundBenchmark(benchmark::State& state, const InnArchitecture& architecture
     const BackendResult r = algorithm == "ipopt"
                                 ? RunIpoptWithSettings(context, x, uncapped)
                                 : RunNloptWithSettings(context, x, algorithm, unlimited);
-    total_seconds += context.ElapsedSeconds();
+    // CPU time: the machine is shared and wall time says more about the load than the code.
+    total_seconds += static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
     total_iterations += std::max(1, r.iterations);
     status = r.backend_status;
   }
