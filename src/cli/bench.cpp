@@ -263,7 +263,15 @@ std::string MarkdownPath(const std::string& csv) {
   return p.string();
 }
 
+void CreateParentDirectory(const std::string& output) {
+  const fs::path parent = fs::absolute(fs::path(output)).parent_path();
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  if (ec) throw InputError(output + ": cannot create the directory " + parent.string());
+}
+
 void WriteOutputs(std::vector<Row> rows, const std::string& output, const std::string& title) {
+  CreateParentDirectory(output);
   std::sort(rows.begin(), rows.end(), RowLess);
   WriteFileAtomically(output, CsvText(rows));
   WriteFileAtomically(MarkdownPath(output), SummaryMarkdown(rows, title));
@@ -474,10 +482,7 @@ int RunBench(const BenchOptions& o) {
   if (!o.shard.empty()) std::tie(shard_index, shard_count) = ParseShard(o.shard);
   const std::vector<Shape> shapes = ReadDataset(o.dataset, o.shapes);
   // Fail before hours of work, not after: the output directory must exist and be writable.
-  const fs::path parent = fs::absolute(fs::path(o.output)).parent_path();
-  std::error_code ec;
-  fs::create_directories(parent, ec);
-  if (ec) throw InputError(o.output + ": cannot create the directory " + parent.string());
+  CreateParentDirectory(o.output);
   WriteFileAtomically(o.output, CsvText({}));
 
   std::vector<std::string> methods = o.solvers;
