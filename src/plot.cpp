@@ -248,6 +248,7 @@ void Axes::Note(const std::string& text, int line) {
       image_(cv::Rect(at.x - 3, at.y - ts.height - 3, ts.width + 6, ts.height + base + 5) & plot_);
   roi.setTo(cv::Scalar(255, 255, 255));
   cv::putText(image_, text, at, kFont, font_, kText, 1, cv::LINE_AA);
+  notes_.emplace_back(at.x - 3, at.y - ts.height - 3, ts.width + 6, ts.height + base + 5);
 }
 
 void Axes::Legend(const std::vector<LegendEntry>& entries, const Eigen::Matrix2Xd& keep_clear) {
@@ -273,10 +274,13 @@ void Axes::Legend(const std::vector<LegendEntry>& entries, const Eigen::Matrix2X
     cv::Mat grey;
     cv::cvtColor(image_(r), grey, cv::COLOR_BGR2GRAY);
     int count = cv::countNonZero(grey < 200);
+    for (const cv::Rect& note : notes_)  // never over a note
+      if ((note & r).area() > 0) count += r.area();
     for (int k = 0; k < keep_clear.cols(); ++k) {  // e.g. the Hausdorff witnesses
       const Eigen::Vector2d px = PlotToPixel(keep_clear.col(k));
+      const cv::Rect grown(r.x - 16, r.y - 16, r.width + 32, r.height + 32);  // marker radius
       if (px.allFinite() &&
-          r.contains(cv::Point(static_cast<int>(px.x()), static_cast<int>(px.y()))))
+          grown.contains(cv::Point(static_cast<int>(px.x()), static_cast<int>(px.y()))))
         count += r.area();
     }
     if (best_count < 0 || count < best_count) best_count = count, best = r;
@@ -458,11 +462,12 @@ void DrawCycles(const Scene2& s, cv::Mat& image, const cv::Rect& cell,
     ax.Segment(e.witness_sketch, e.witness_cycle, kBlack, std::max(1, w - 1));
     ax.Marker(e.witness_sketch, kBlack, w + 3, false);
     ax.Marker(e.witness_cycle, kBlack, w + 3, false);
-    legend.push_back({"Hausdorff witnesses", kBlack, w, true, false});
+    // The value sits in the legend, next to its witnesses' marker (one box to keep clear).
     char text[160];
-    std::snprintf(text, sizeof text, "Hausdorff %.4g (%.2f%% of bbox diagonal)", e.hausdorff,
+    std::snprintf(text, sizeof text, "Hausdorff %.4g (%.2f%% of bbox)", e.hausdorff,
                   100.0 * e.hausdorff_normalised);
-    ax.Note(text, 0);
+    legend.push_back({"witnesses", kBlack, w, true, false});
+    legend.back().label = text;
     keep_clear.resize(2, 2);
     keep_clear << e.witness_sketch, e.witness_cycle;
   }
@@ -491,9 +496,13 @@ void DrawField(const Scene2& s, const PlotOptions& o, cv::Mat& image, const cv::
   bounds.lo = centre - half;
   bounds.hi = centre + half;
   Axes ax(image, cell, "Vector field on the surface", SurfaceView(), bounds, "a", "b");
+  // Arrows over the whole visible plot area (wider than the data when the panel's aspect differs).
+  const Eigen::Vector4i& r = ax.panel().rect;
+  const Eigen::Vector2d lo_px(r[0], r[1] + r[3]), hi_px(r[0] + r[2], r[1]);
+  const Eigen::Vector2d visible = ax.PixelToPlot(hi_px) - ax.PixelToPlot(lo_px);
   const double spacing = 2.0 * half.maxCoeff() / o.field_arrows;
-  const int nx = std::max(2, static_cast<int>(std::ceil(2 * half.x() / spacing)));
-  const int ny = std::max(2, static_cast<int>(std::ceil(2 * half.y() / spacing)));
+  const int nx = std::max(2, static_cast<int>(std::floor(visible.x() / spacing)));
+  const int ny = std::max(2, static_cast<int>(std::floor(visible.y() / spacing)));
   Eigen::Matrix3Xd p(3, nx * ny);
   for (int i = 0; i < nx; ++i)
     for (int j = 0; j < ny; ++j)

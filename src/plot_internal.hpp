@@ -68,6 +68,7 @@ class Axes {
   cv::Mat& image_;
   cv::Rect cell_, plot_;
   PlotPanel panel_;
+  std::vector<cv::Rect> notes_;  // text lines the legend must not cover
   double font_ = 0.5;
   int thick_ = 1, line_ = 2;
 };

@@ -152,8 +152,14 @@ TEST(RenderPlot, CyclesShowsEachCurveInItsColourWhereItLies) {
   const Eigen::Matrix2Xd learned = policy.LimitCycle(60);
   const Eigen::Matrix2Xd base =
       FromNormalised(model.normalisation, BaseSystem(model.base).SampleCycle(60));
-  for (int k = 0; k < learned.cols(); ++k)
-    EXPECT_TRUE(ColourNear(plot.image, panel.SketchToPixel(learned.col(k)), IsRed)) << k;
+  int red_checked = 0;
+  for (int k = 0; k < learned.cols(); ++k) {
+    const Eigen::Vector2d px = panel.SketchToPixel(learned.col(k));
+    if (panel.InLegend(px)) continue;  // washed out under the legend box
+    EXPECT_TRUE(ColourNear(plot.image, px, IsRed)) << k;
+    ++red_checked;
+  }
+  EXPECT_GT(red_checked, 40);
   // Green and blue where no other curve (or the legend) is drawn on top.
   int green_checked = 0, blue_checked = 0;
   const Eigen::Matrix2Xd dense_learned = policy.LimitCycle(2000);
@@ -315,7 +321,8 @@ TEST(RenderPlot, EveryKindRendersForAFittedModel) {
   EXPECT_GT(panel.legend[2], 0);
   for (int k = 0; k < sketch.cols(); k += 10) {
     const Eigen::Vector2d px = panel.SketchToPixel(sketch.col(k));
-    if (!panel.InLegend(px)) EXPECT_TRUE(ColourNear(plot.image, px, red_or_green)) << k;
+    if (panel.InLegend(px)) continue;
+    EXPECT_TRUE(ColourNear(plot.image, px, red_or_green)) << k;
   }
 }
 

@@ -66,7 +66,7 @@ struct PlotPanel {
   Eigen::Matrix<double, 2, 3> view = (Eigen::Matrix<double, 2, 3>() << 1, 0, 0, 0, 0, 1).finished();
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();
   double pixels_per_unit = 1.0;
-  Eigen::Vector4i rect = Eigen::Vector4i::Zero();  // x, y, width, height of the plot area
+  Eigen::Vector4i rect = Eigen::Vector4i::Zero();    // x, y, width, height of the plot area
   Eigen::Vector4i legend = Eigen::Vector4i::Zero();  // the legend box (x, y, w, h); 0: none
 
   // Is the pixel inside the legend box (grown by `margin` pixels)?
