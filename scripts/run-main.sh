@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job on the bundled data: installs the dependencies, builds sddt (Release), fits the
 # bundled star silhouette with the default pipeline and writes the model, its summary, the
-# learned cycle and a rollout to out/ (or to the directory given as the first argument).
+# learned cycle and the contact sheet of figures to out/ (or to the directory given as the first argument).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out}
@@ -17,4 +17,5 @@ name=$(basename "${shape%.*}")
 "$sddt" eval "$out/$name.model.json" "$shape"
 "$sddt" info "$out/$name.model.json"
 "$sddt" cycle "$out/$name.model.json" --samples 1000 -o "$out/$name.cycle.csv"
-echo "wrote $out/$name.model.json, $out/$name.summary.json, $out/$name.cycle.csv"
+"$sddt" plot "$out/$name.model.json" --sketch "$shape" --kind all -o "$out/${name}_all.png"
+echo "wrote $out/$name.model.json, $out/$name.summary.json, $out/$name.cycle.csv, $out/${name}_all.png"
