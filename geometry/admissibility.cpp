@@ -52,10 +52,6 @@ std::string Percent(double fraction) {
   return buf;
 }
 
-double Diagonal(const Eigen::Matrix2Xd& p) {
-  return (p.rowwise().maxCoeff() - p.rowwise().minCoeff()).norm();
-}
-
 // Crossings and touchings of the polyline's segments (closed: the last joins the first), found
 // from the pairs of segments whose bounding boxes meet, with exact intersections. Each location is
 // reported once per pair of distinct passes of the curve through it.
@@ -201,7 +197,7 @@ void WarnCorners(const Eigen::Matrix2Xd& closed, const AdmissibilityOptions& opt
 void WarnNecks(const Eigen::Matrix2Xd& closed, const AdmissibilityOptions& options,
                std::vector<std::string>* warnings) {
   if (!(options.neck_fraction > 0.0)) return;
-  const double size = Diagonal(closed);
+  const double size = BoundingBoxDiagonal(closed);
   const double radius = options.neck_fraction * size;
   const double perimeter = Perimeter(closed);
   const int n = static_cast<int>(std::clamp(std::ceil(2.0 * perimeter / radius), 64.0, 20000.0));

@@ -1,6 +1,7 @@
 // Distance queries: CGAL AABB tree of the polyline's segments at z = 0, CGAL kd-tree over point
 // sets, and the branch-and-bound Hausdorff distances built on them.
 #include "sddt/polyline_distance.hpp"
+#include "sddt/sketch.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -56,11 +57,6 @@ double PointSegmentDistance(const Eigen::Vector2d& q, const Eigen::Vector2d& a,
   const Eigen::Vector2d c = a + t * ab;
   if (closest) *closest = c;
   return (q - c).norm();
-}
-
-double Diagonal(const Eigen::Matrix2Xd& p) {
-  if (p.cols() == 0) return 0.0;
-  return (p.rowwise().maxCoeff() - p.rowwise().minCoeff()).norm();
 }
 
 }  // namespace
@@ -256,7 +252,7 @@ Directed DirectedSup(const Eigen::Matrix2Xd& source, double tolerance, const Nea
     queue.push({a, b, upper(a, b)});
   }
   // Pieces shorter than this cannot be split meaningfully in double precision.
-  const double min_length = 1e-14 * std::max(Diagonal(source), 1e-300);
+  const double min_length = 1e-14 * std::max(BoundingBoxDiagonal(source), 1e-300);
   constexpr long kMaxSamples = 4'000'000;  // a guard, far above what the bound needs
   double unsplittable = best.value;
   long samples = 0;
@@ -318,7 +314,7 @@ HausdorffResult HausdorffPointsToPolyline(const Eigen::Matrix2Xd& points,
                                           double tolerance) {
   const PolylineDistance to_polyline(closed_polyline);
   const PointSetNearest to_points(points);
-  if (!(tolerance > 0.0)) tolerance = 1e-9 * std::max(Diagonal(closed_polyline), 1e-300);
+  if (!(tolerance > 0.0)) tolerance = 1e-9 * std::max(BoundingBoxDiagonal(closed_polyline), 1e-300);
 
   Directed ab;  // exact: the largest distance of a point to the polyline
   ab.value = -1.0;

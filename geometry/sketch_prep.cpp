@@ -26,6 +26,11 @@ Eigen::VectorXd Cumulative(const Eigen::Matrix2Xd& closed) {
 
 }  // namespace
 
+double BoundingBoxDiagonal(const Eigen::Matrix2Xd& points) {
+  if (points.cols() == 0) return 0.0;
+  return (points.rowwise().maxCoeff() - points.rowwise().minCoeff()).norm();
+}
+
 double Perimeter(const Eigen::Matrix2Xd& closed) {
   if (closed.cols() < 2) return 0.0;
   return Cumulative(closed)(closed.cols());

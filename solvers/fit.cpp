@@ -34,10 +34,6 @@ double ThreadCpuSeconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-double BoundingBoxDiagonal(const Eigen::Matrix2Xd& points) {
-  return (points.rowwise().maxCoeff() - points.rowwise().minCoeff()).norm();
-}
-
 // Sunflower (Vogel) spiral: n nearly uniform, deterministic points in a disc.
 Eigen::Matrix2Xd Sunflower(int n, double radius) {
   Eigen::Matrix2Xd p(2, n);

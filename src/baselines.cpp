@@ -23,10 +23,6 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-double BboxDiagonal(const Eigen::Matrix2Xd& points) {
-  return (points.rowwise().maxCoeff() - points.rowwise().minCoeff()).norm();
-}
-
 // A circle as a closed polyline fine enough that its chord error (r (1 - cos(pi / n))) is below
 // 2e-5 r, far under any Hausdorff difference that matters here.
 constexpr int kCircleVertices = 512;
@@ -150,7 +146,7 @@ BaseCircleResult FitBaseCircle(const Eigen::Matrix2Xd& sketch, const BaseCircleO
   result.hausdorff =
       HausdorffPolylines(CirclePolyline(result.centre, result.radius), sketch, tolerance * n.scale)
           .value;
-  result.hausdorff_normalised = result.hausdorff / BboxDiagonal(sketch);
+  result.hausdorff_normalised = result.hausdorff / BoundingBoxDiagonal(sketch);
   result.evaluations = evaluations;
   result.total_time_in_seconds = Seconds(start);
   return result;

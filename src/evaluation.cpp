@@ -13,10 +13,6 @@
 namespace sddt {
 namespace {
 
-double BboxDiagonal(const Eigen::Matrix2Xd& points) {
-  return (points.rowwise().maxCoeff() - points.rowwise().minCoeff()).norm();
-}
-
 using RolloutFunction =
     std::function<std::vector<Trajectory>(const Eigen::Matrix3Xd&, const RolloutOptions&)>;
 
@@ -40,7 +36,7 @@ ContactEvaluation EvaluateContactImpl(const RolloutFunction& rollout, double per
   ro.rel_tol = options.rel_tol;
 
   ContactEvaluation e;
-  e.bbox_diagonal = BboxDiagonal(sketch);
+  e.bbox_diagonal = BoundingBoxDiagonal(sketch);
   const Eigen::Matrix3Xd starts = ContactEvaluationStarts(sketch);
   std::vector<Eigen::Vector2d> all;
   std::ostringstream notes;

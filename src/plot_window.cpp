@@ -199,7 +199,7 @@ void StartFit(WindowState& s) {
   Say(s, "fit started on " + std::to_string(s.sketch.cols()) + " points");
   FitOptions fit = s.options->fit;
   const double scale = NormaliseSketch(s.sketch).scale;
-  const double diagonal = (s.sketch.rowwise().maxCoeff() - s.sketch.rowwise().minCoeff()).norm();
+  const double diagonal = BoundingBoxDiagonal(s.sketch);
   std::shared_ptr<FitJob> job = s.job;
   fit.progress = [job, scale, diagonal](const FitIteration& row) {
     char line[200];

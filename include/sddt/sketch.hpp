@@ -39,6 +39,8 @@ double SignedArea(const Eigen::Matrix2Xd& closed);  // > 0 counter-clockwise
 std::string Orientation(const Eigen::Matrix2Xd& closed);
 // Area-weighted centroid of the polygon; the vertex mean when the area is (relatively) zero.
 Eigen::Vector2d Centroid(const Eigen::Matrix2Xd& closed);
+// Diagonal of the axis-aligned bounding box (0 for no points): the size H is normalised by.
+double BoundingBoxDiagonal(const Eigen::Matrix2Xd& points);
 
 // Cumulative arc length / perimeter at each vertex, in [0, 1), starting at 0.
 Eigen::VectorXd ArcLengthParameter(const Eigen::Matrix2Xd& closed);

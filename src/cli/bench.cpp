@@ -335,10 +335,6 @@ struct Task {
   int seed = 0;
 };
 
-double BboxDiagonal(const Eigen::Matrix2Xd& p) {
-  return (p.rowwise().maxCoeff() - p.rowwise().minCoeff()).norm();
-}
-
 // MUMPS (Ipopt's linear solver here, Debian's sequential build under Ipopt 3.11) keeps global
 // state and is not thread-safe (Ipopt 3.14 added a mutex around it); fits that may call Ipopt
 // take turns.
@@ -361,7 +357,7 @@ Row RunTask(const Task& task, double max_time) {
     return row;
   }
   const Eigen::Matrix2Xd& sketch = task.shape->sketch;
-  const double diagonal = BboxDiagonal(sketch);
+  const double diagonal = BoundingBoxDiagonal(sketch);
   auto fill_contact = [&](const ContactEvaluation& c) {
     row[11] = std::to_string(c.contact_points);
     if (c.contact_points > 0) {

@@ -101,8 +101,7 @@ Command SetupFit(CLI::App& app) {
             }
             const Eigen::Matrix2Xd& sketch = report.cleaned;
             const double scale = NormaliseSketch(sketch).scale;
-            const double diagonal =
-                (sketch.rowwise().maxCoeff() - sketch.rowwise().minCoeff()).norm();
+            const double diagonal = BoundingBoxDiagonal(sketch);
             const bool tty = isatty(fileno(stderr)) != 0;
             if (!o->quiet) {
               for (const auto& note : input.notes) std::cerr << "sddt fit: " << note << "\n";
