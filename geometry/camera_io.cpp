@@ -27,6 +27,19 @@
 namespace sddt {
 namespace {
 
+// OpenCV calibration files may give the image size as cameraResolution: [width, height].
+void SetSizeFromResolution(const std::vector<double>& wh, const std::string& name,
+                           PinholeCamera* camera) {
+  if (wh.size() != 2) throw InputError(name + ": cameraResolution: expected [width, height]");
+  for (int i = 0; i < 2; ++i) {
+    if (!(wh[i] >= 1 && wh[i] <= 1e9) || wh[i] != std::floor(wh[i])) {
+      throw InputError(name + ": cameraResolution: expected two positive integers");
+    }
+  }
+  camera->width = static_cast<int>(wh[0]);
+  camera->height = static_cast<int>(wh[1]);
+}
+
 using nlohmann::json;
 
 constexpr std::uintmax_t kMaxFileBytes = 256u << 20;
@@ -343,14 +356,7 @@ PinholeCamera ReadCameraYaml(const std::string& text, const std::string& name) {
       if (resolution.empty()) throw InputError(name + ": image_width: missing");
       int rows, cols;
       const std::vector<double> wh = FsMatrixData(resolution, name, key, &rows, &cols);
-      if (wh.size() != 2) throw InputError(name + ": cameraResolution: expected [width, height]");
-      for (int i = 0; i < 2; ++i) {
-        if (!(wh[i] >= 1 && wh[i] <= 1e9) || wh[i] != std::floor(wh[i])) {
-          throw InputError(name + ": cameraResolution: expected two positive integers");
-        }
-      }
-      camera.width = static_cast<int>(wh[0]);
-      camera.height = static_cast<int>(wh[1]);
+      SetSizeFromResolution(wh, name, &camera);
     }
 
     const cv::FileNode k_node = FirstOf(root, {"camera_matrix", "cameraMatrix", "K"}, &key);
@@ -481,14 +487,7 @@ PinholeCamera ReadCameraXml(const std::string& text, const std::string& name) {
   } else if (const pt::ptree* resolution = XmlFirstOf(root, {"cameraResolution"}, &key)) {
     int rows, cols;
     const std::vector<double> wh = XmlMatrixData(*resolution, name, key, &rows, &cols);
-    if (wh.size() != 2) throw InputError(name + ": cameraResolution: expected [width, height]");
-    for (int i = 0; i < 2; ++i) {
-      if (!(wh[i] >= 1 && wh[i] <= 1e9) || wh[i] != std::floor(wh[i])) {
-        throw InputError(name + ": cameraResolution: expected two positive integers");
-      }
-    }
-    camera.width = static_cast<int>(wh[0]);
-    camera.height = static_cast<int>(wh[1]);
+    SetSizeFromResolution(wh, name, &camera);
   } else {
     throw InputError(name + ": image_width: missing");
   }
