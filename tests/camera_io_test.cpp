@@ -1,8 +1,10 @@
 // Camera files: scene JSON, ROS camera_info YAML and OpenCV calibration YAML/XML (the latter two
 // written by cv::FileStorage itself) give the same camera and the same projection.
 #include <gtest/gtest.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
+#include "testing/temp_dir.hpp"
 
 #include <cstdio>
 #include <cstdlib>
@@ -23,22 +25,12 @@
 namespace sddt {
 namespace {
 
-class TempDir {
+// A temporary directory named after this test file.
+class TempDir : public testing::TempDir {
  public:
-  TempDir() {
-    static int counter = 0;
-    path_ = std::filesystem::temp_directory_path() /
-            ("sddt_camera_io_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() { std::filesystem::remove_all(path_); }
-  std::string File(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
+  TempDir() : testing::TempDir("sddt_camera_io_test") {}
 };
-
-void WriteText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+using testing::WriteText;
 
 std::string Slurp(const std::string& path) {
   std::ifstream in(path);

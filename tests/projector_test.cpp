@@ -3,8 +3,10 @@
 #include "sddt/projector.hpp"
 
 #include <gtest/gtest.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
+#include "testing/temp_dir.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -332,22 +334,12 @@ TEST(ProjectorErrors, EachNamesTheOffendingPixel) {
 
 // --- scene files and the command line ------------------------------------------------------------
 
-class TempDir {
+// A temporary directory named after this test file.
+class TempDir : public testing::TempDir {
  public:
-  TempDir() {
-    static int counter = 0;
-    path_ = std::filesystem::temp_directory_path() /
-            ("sddt_projector_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() { std::filesystem::remove_all(path_); }
-  std::string File(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
+  TempDir() : testing::TempDir("sddt_projector_test") {}
 };
-
-void WriteText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+using testing::WriteText;
 
 nlohmann::json SceneJson(const SyntheticScene& s) {
   nlohmann::json j;
