@@ -124,10 +124,14 @@ bool FitOptions::IsValid(std::string* why) const {
   }
   std::string arch_why;
   if (!architecture.IsValid(&arch_why)) return fail("architecture: " + arch_why);
-  if (sketch_samples < 8 || sketch_samples > 100000)
-    return fail("sketch_samples must be in [8, 100000]");
-  if (cycle_samples < 8 || cycle_samples > 100000)
-    return fail("cycle_samples must be in [8, 100000]");
+  if (sketch_samples != 0 && (sketch_samples < 8 || sketch_samples > 100000))
+    return fail("sketch_samples must be 0 (automatic) or in [8, 100000]");
+  if (cycle_samples != 0 && (cycle_samples < 8 || cycle_samples > 100000))
+    return fail("cycle_samples must be 0 (automatic) or in [8, 100000]");
+  for (double sigma : coarse_to_fine) {
+    if (!(sigma >= 0.0) || sigma > 0.25)
+      return fail("coarse_to_fine: every blur must be in [0, 0.25] of the perimeter");
+  }
   if (!(regularization >= 0.0) || !std::isfinite(regularization))
     return fail("regularization must be >= 0");
   if (regularization_samples < 0) return fail("regularization_samples must be >= 0");
@@ -167,6 +171,8 @@ std::string FitSummary::FullReport() const {
       << "  solver                    " << solver << "\n"
       << "  architecture              " << architecture << "\n"
       << "  parameters                " << num_parameters << "\n"
+      << "  complexity (perimeter/diagonal) " << complexity << "\n"
+      << "  samples n, m              " << sketch_samples << ", " << cycle_samples << "\n"
       << "  termination               " << ToString(termination) << "\n"
       << "  backend status            " << backend_status << "\n"
       << "  message                   " << message << "\n"
@@ -187,6 +193,9 @@ std::string FitSummary::ToJson() const {
   j["solver"] = solver;
   j["architecture"] = architecture;
   j["num_parameters"] = num_parameters;
+  j["complexity"] = complexity;
+  j["sketch_samples"] = sketch_samples;
+  j["cycle_samples"] = cycle_samples;
   j["termination"] = ToString(termination);
   j["backend_status"] = backend_status;
   j["message"] = message;
@@ -211,6 +220,33 @@ std::string FitSummary::ToJson() const {
   return j.dump(2);
 }
 
+// The perimeter is that of a 1024-point arc-length resampling, so pixel-level staircase jitter in
+// an outline does not count as detail.
+FitSize ChooseFitSize(const Eigen::Matrix2Xd& polyline, const FitOptions& options) {
+  if (polyline.cols() < 3 || !polyline.allFinite()) {
+    throw InputError("fit: the sketch needs at least 3 finite points");
+  }
+  FitSize sizing;
+  const Eigen::Matrix2Xd coarse = ResampleByArcLength(polyline, 1024);
+  double perimeter = 0.0;
+  for (Eigen::Index k = 0; k < coarse.cols(); ++k) {
+    perimeter += (coarse.col((k + 1) % coarse.cols()) - coarse.col(k)).norm();
+  }
+  const double diagonal = BoundingBoxDiagonal(polyline);
+  sizing.complexity = diagonal > 0.0 ? perimeter / diagonal : 0.0;
+  const double rho = sizing.complexity;
+  const int automatic =
+      std::clamp(64 * static_cast<int>(std::ceil(100.0 * rho / 64.0)), 256, 2048);
+  sizing.sketch_samples = options.sketch_samples > 0 ? options.sketch_samples : automatic;
+  sizing.cycle_samples = options.cycle_samples > 0 ? options.cycle_samples : sizing.sketch_samples;
+  sizing.architecture = options.architecture;
+  if (options.grow_with_complexity) {
+    const int grown = std::min(16, static_cast<int>(std::lround(1.6 * rho)));
+    sizing.architecture.blocks = std::max(options.architecture.blocks, grown);
+  }
+  return sizing;
+}
+
 Model Fit(const Eigen::Matrix2Xd& sketch, const FitOptions& options, FitSummary* summary) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("fit options: " + why);
@@ -226,8 +262,6 @@ Model Fit(const Eigen::Matrix2Xd& sketch, const FitOptions& options, FitSummary*
   FitSummary& s = summary ? *summary : local;
   s = FitSummary();
   s.solver = options.solver;
-  s.architecture = options.architecture.Describe();
-  s.num_parameters = options.architecture.NumParameters();
   const auto start = solvers::BackendContext::Clock::now();
   const double cpu_start = ThreadCpuSeconds();
 
@@ -237,27 +271,36 @@ Model Fit(const Eigen::Matrix2Xd& sketch, const FitOptions& options, FitSummary*
   const Eigen::Matrix2Xd polyline = ToNormalised(normalisation, admissibility.cleaned);
   const int direction = SignedArea(polyline) >= 0.0 ? +1 : -1;
 
+  const FitSize sizing = ChooseFitSize(polyline, options);
+  s.architecture = sizing.architecture.Describe();
+  s.num_parameters = sizing.architecture.NumParameters();
+  s.complexity = sizing.complexity;
+  s.sketch_samples = sizing.sketch_samples;
+  s.cycle_samples = sizing.cycle_samples;
+  FitOptions sized = options;
+  sized.architecture = sizing.architecture;
+  sized.sketch_samples = sizing.sketch_samples;
+  sized.cycle_samples = sizing.cycle_samples;
+
   solvers::ProblemSetup setup;
-  setup.sketch_samples = ResampleByArcLength(polyline, options.sketch_samples);
+  setup.sketch_samples = ResampleByArcLength(polyline, sized.sketch_samples);
   setup.initial_phases = InitialPhases(setup.sketch_samples, direction);
   setup.sketch_polyline = polyline;
-  setup.cycle_samples = options.cycle_samples;
+  setup.cycle_samples = sized.cycle_samples;
   setup.phase_variables = options.phase_variables;
   const double reach = setup.sketch_samples.colwise().norm().maxCoeff();
   setup.regularization_samples = Sunflower(options.regularization_samples, 1.1 * reach);
   setup.regularization = options.regularization;
-  solvers::HausdorffProblem problem(setup, options.architecture);
-  if (!options.phase_variables)
-    problem.ReassignPhases(
-        problem.InitialVariables(CouplingInn(options.architecture).parameters()));
-
-  const CouplingInn initial(options.architecture, options.seed);
+  solvers::HausdorffProblem problem(setup, sized.architecture);
+  const CouplingInn initial(sized.architecture, sized.seed);
   const Eigen::VectorXd x0 = problem.InitialVariables(initial.parameters());
-  solvers::BackendContext context(options, problem, start, options.max_time_in_seconds, &s.log);
-  solvers::BackendResult result = RunBackend(options.solver, context, x0);
+  // Without phase variables the phases are data: the nearest points of the initial cycle.
+  if (!sized.phase_variables) problem.ReassignPhases(x0);
+  solvers::BackendContext context(sized, problem, start, sized.max_time_in_seconds, &s.log);
+  solvers::BackendResult result = RunBackend(sized.solver, context, x0);
 
   Model model;
-  model.architecture = options.architecture;
+  model.architecture = sized.architecture;
   model.parameters = result.x.head(problem.num_parameters());
   model.base.mu = options.mu;
   model.base.alpha = options.alpha;
@@ -303,19 +346,14 @@ CycleEvaluation EvaluateCycle(const Model& model, const Eigen::Matrix2Xd& sketch
   if (tolerance <= 0.0) tolerance = 1e-6 * e.bbox_diagonal;
   CouplingInn inn(model.architecture);
   inn.set_parameters(model.parameters);
-  BaseSystem base(model.base);
-  // Densify the cycle until the chordal approximation stops moving the result by more than the
-  // tolerance (the polyline-to-polyline distance itself is exact to the tolerance).
-  HausdorffResult previous;
-  for (int n = 1024;; n *= 2) {
-    Eigen::Matrix2Xd cycle = inn.Forward(base.SampleCycle(n));
-    cycle = FromNormalised(model.normalisation, cycle);
-    const HausdorffResult h = HausdorffPolylines(sketch, cycle, 0.25 * tolerance);
-    const bool settled = n > 1024 && std::abs(h.value - previous.value) < 0.5 * tolerance;
-    previous = h;
-    e.cycle_samples = n;
-    if (settled || n >= (1 << 17)) break;
-  }
+  // A polyline within a quarter of the tolerance of the learned cycle (adaptively bisected where
+  // the cycle bends), and the polyline-to-polyline distance exact to another quarter.
+  const double scale = model.normalisation.scale > 0 ? model.normalisation.scale : 1.0;
+  Eigen::Matrix2Xd cycle = SampleImageOfCircle(inn, model.base.centre, model.base.radius,
+                                               0.25 * tolerance / scale);
+  cycle = FromNormalised(model.normalisation, cycle);
+  const HausdorffResult previous = HausdorffPolylines(sketch, cycle, 0.25 * tolerance);
+  e.cycle_samples = static_cast<int>(cycle.cols());
   e.hausdorff = previous.value;
   e.sketch_to_cycle = previous.a_to_b;
   e.cycle_to_sketch = previous.b_to_a;

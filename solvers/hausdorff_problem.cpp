@@ -1,5 +1,6 @@
 #include "hausdorff_problem.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "sddt/error.hpp"
@@ -16,6 +17,7 @@ Eigen::Vector2d Circle(double phi) { return {std::cos(phi), std::sin(phi)}; }
 HausdorffProblem::HausdorffProblem(ProblemSetup setup, const InnArchitecture& architecture)
     : setup_(std::move(setup)),
       inn_(architecture),
+      targets_(setup_.sketch_samples),
       sketch_distance_(setup_.sketch_polyline),
       fixed_phases_(setup_.initial_phases) {
   if (setup_.sketch_samples.cols() < 3) throw InputError("fit: need at least 3 sketch samples");
@@ -61,7 +63,7 @@ void HausdorffProblem::Terms(const Eigen::VectorXd& x, Eigen::VectorXd* sq) cons
   const int n = num_sketch_terms();
   const Eigen::Matrix2Xd images = inn_.Forward(BasePoints(x, nullptr));
   sq->resize(num_terms());
-  sq->head(n) = (setup_.sketch_samples - images.leftCols(n)).colwise().squaredNorm().transpose();
+  sq->head(n) = (targets_ - images.leftCols(n)).colwise().squaredNorm().transpose();
   Eigen::VectorXd d;
   sketch_distance_.Query(images.rightCols(num_cycle_terms()), &d);
   sq->tail(num_cycle_terms()) = d.array().square().matrix();
@@ -87,11 +89,10 @@ double HausdorffProblem::WeightedGradient(const Eigen::VectorXd& x, const Weighi
   Eigen::Matrix2Xd y(2, n + m + (regularize ? r : 0));
   y.leftCols(n + m) = BasePoints(x, nullptr);
   if (regularize) y.rightCols(r) = setup_.regularization_samples;
-  InnTape tape;
-  const Eigen::Matrix2Xd images = inn_.Forward(y, nullptr, nullptr, &tape);
+  const Eigen::Matrix2Xd images = inn_.Forward(y, nullptr, nullptr, &tape_);
 
   sq->resize(n + m);
-  const Eigen::Matrix2Xd diff = images.leftCols(n) - setup_.sketch_samples;
+  const Eigen::Matrix2Xd diff = images.leftCols(n) - targets_;
   sq->head(n) = diff.colwise().squaredNorm().transpose();
   Eigen::VectorXd d;
   Eigen::Matrix2Xd closest;
@@ -110,7 +111,7 @@ double HausdorffProblem::WeightedGradient(const Eigen::VectorXd& x, const Weighi
   }
   Eigen::VectorXd grad_theta;
   Eigen::Matrix2Xd grad_y;
-  inn_.Backward(tape, g, &grad_theta, setup_.phase_variables ? &grad_y : nullptr);
+  inn_.Backward(tape_, g, &grad_theta, setup_.phase_variables ? &grad_y : nullptr);
   grad->resize(num_variables());
   grad->head(num_parameters()) = grad_theta;
   if (setup_.phase_variables) {
@@ -128,16 +129,15 @@ void HausdorffProblem::TermJacobian(const Eigen::VectorXd& x, const std::vector<
   SetTheta(x);
   const int n = num_sketch_terms();
   const int count = static_cast<int>(terms.size());
-  InnTape tape;
   const Eigen::Matrix2Xd y = BasePoints(x, &terms);
-  const Eigen::Matrix2Xd images = inn_.Forward(y, nullptr, nullptr, &tape);
+  const Eigen::Matrix2Xd images = inn_.Forward(y, nullptr, nullptr, &tape_);
   Eigen::Matrix2Xd g(2, count);
   sq->resize(count);
   for (int r = 0; r < count; ++r) {
     const int k = terms[r];
     Eigen::Vector2d target;
     if (k < n) {
-      target = setup_.sketch_samples.col(k);
+      target = targets_.col(k);
     } else {
       sketch_distance_.Distance(images.col(r), &target);
     }
@@ -146,7 +146,7 @@ void HausdorffProblem::TermJacobian(const Eigen::VectorXd& x, const std::vector<
     g.col(r) = 2.0 * diff;
   }
   Eigen::Matrix2Xd grad_y;
-  inn_.Backward(tape, g, nullptr, &grad_y, d_theta);
+  inn_.Backward(tape_, g, nullptr, &grad_y, d_theta);
   d_phase->setZero(count);
   if (!setup_.phase_variables) return;
   for (int r = 0; r < count; ++r) {
@@ -164,12 +164,11 @@ double HausdorffProblem::Regularization(const Eigen::VectorXd& x,
     return 0.0;
   }
   SetTheta(x);
-  InnTape tape;
   const Eigen::Matrix2Xd offset =
-      inn_.Forward(setup_.regularization_samples, nullptr, nullptr, &tape) -
+      inn_.Forward(setup_.regularization_samples, nullptr, nullptr, &tape_) -
       setup_.regularization_samples;
   if (grad_theta) {
-    inn_.Backward(tape, (2.0 * setup_.regularization / r) * offset, grad_theta);
+    inn_.Backward(tape_, (2.0 * setup_.regularization / r) * offset, grad_theta);
   }
   return setup_.regularization * offset.squaredNorm() / r;
 }
@@ -180,8 +179,17 @@ void HausdorffProblem::ReassignPhases(const Eigen::VectorXd& x, int samples) {
   PointSetNearest nearest(cycle);
   Eigen::VectorXd d;
   Eigen::VectorXi index;
-  nearest.Query(setup_.sketch_samples, &d, &index);
+  nearest.Query(targets_, &d, &index);
   for (int k = 0; k < num_sketch_terms(); ++k) fixed_phases_[k] = kTwoPi * index[k] / samples;
+}
+
+void HausdorffProblem::SetTargets(const Eigen::Matrix2Xd& samples,
+                                  const Eigen::Matrix2Xd& polyline) {
+  if (samples.cols() != setup_.sketch_samples.cols()) {
+    throw InputError("fit: SetTargets needs one target per sketch sample");
+  }
+  targets_ = samples;
+  sketch_distance_ = PolylineDistance(polyline);
 }
 
 Eigen::Matrix2Xd HausdorffProblem::LearnedCycle(const Eigen::VectorXd& x, int n) const {
@@ -192,8 +200,9 @@ Eigen::Matrix2Xd HausdorffProblem::LearnedCycle(const Eigen::VectorXd& x, int n)
 }
 
 HausdorffResult HausdorffProblem::ExactHausdorff(const Eigen::VectorXd& x) const {
-  // 4096 samples of a cycle of length ~2 pi: chords deviate from the arc by ~1e-7 (curvature ~1).
-  const Eigen::Matrix2Xd cycle = LearnedCycle(x, 4096);
+  // Normalised units: the sketch's mean radius is 1, so 1e-6 is far below any accuracy of interest.
+  SetTheta(x);
+  const Eigen::Matrix2Xd cycle = SampleImageOfCircle(inn_, Eigen::Vector2d::Zero(), 1.0, 1e-6);
   return HausdorffPolylines(setup_.sketch_polyline, cycle, 1e-7);
 }
 

@@ -74,6 +74,11 @@ class HausdorffProblem {
   // learned cycle sampled at `samples` phases. No-op with phase variables.
   void ReassignPhases(const Eigen::VectorXd& x, int samples = 2048);
 
+  // Replaces the targets the terms measure against (n samples, same order, and the polyline the
+  // cycle samples' distances are taken to), e.g. by a smoothed sketch for a coarse-to-fine start.
+  // ExactHausdorff keeps measuring against the setup's sketch.
+  void SetTargets(const Eigen::Matrix2Xd& samples, const Eigen::Matrix2Xd& polyline);
+
   // The learned cycle F(C) at n equal phases (normalised units).
   Eigen::Matrix2Xd LearnedCycle(const Eigen::VectorXd& x, int n) const;
   // Exact Hausdorff distance (normalised units) between the learned cycle and the sketch polyline.
@@ -86,7 +91,9 @@ class HausdorffProblem {
 
   ProblemSetup setup_;
   mutable CouplingInn inn_;  // parameters set from x at each call
+  mutable InnTape tape_;     // reused between calls so its buffers are allocated once
   Eigen::Matrix2Xd cycle_points_;
+  Eigen::Matrix2Xd targets_;  // what sketch terms measure against (the sketch samples by default)
   PolylineDistance sketch_distance_;
   Eigen::VectorXd fixed_phases_;
 };

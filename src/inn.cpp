@@ -3,6 +3,7 @@
 // matrix products; the single-point path reuses a preallocated workspace and allocates nothing.
 #include "sddt/inn.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -286,25 +287,52 @@ void SetIdentity(Jacobians2* J, Eigen::Index m) {
 
 }  // namespace
 
+// Columns per chunk of a batched pass: the tape and temporaries of one coupling on a chunk (a few
+// dozen rows of doubles) then stay in cache, and no buffer is large enough for the allocator to
+// map and unmap fresh pages on every call.
+constexpr Eigen::Index kChunkColumns = 256;
+
 Eigen::Matrix2Xd CouplingInn::Forward(const Eigen::Ref<const Eigen::Matrix2Xd>& y,
                                       Jacobians2* J_x_y, Eigen::VectorXd* log_det,
                                       InnTape* tape) const {
-  const InnArchitecture& a = architecture_;
   const Eigen::Index m = y.cols();
   Eigen::Matrix2Xd v = y;
-  if (J_x_y) SetIdentity(J_x_y, m);
-  if (log_det) log_det->setZero(m);
+  if (J_x_y) J_x_y->resize(4, m);
+  if (log_det) log_det->resize(m);
+  const Eigen::Index num_chunks = (m + kChunkColumns - 1) / kChunkColumns;
   if (tape) {
-    tape->couplings.resize(2 * a.blocks);
+    tape->chunks.resize(static_cast<std::size_t>(num_chunks));
     tape->num_points = static_cast<int>(m);
   }
-  InnTape::Coupling scratch;
+  InnTape::Chunk scratch;
+  Jacobians2 J_chunk;
+  Eigen::VectorXd log_det_chunk;
+  for (Eigen::Index c = 0; c < num_chunks; ++c) {
+    const Eigen::Index first = c * kChunkColumns, count = std::min(kChunkColumns, m - first);
+    InnTape::Chunk& rec = tape ? tape->chunks[static_cast<std::size_t>(c)] : scratch;
+    rec.first = first;
+    rec.count = count;
+    ForwardChunk(v.middleCols(first, count), J_x_y ? &J_chunk : nullptr,
+                 log_det ? &log_det_chunk : nullptr, &rec);
+    if (J_x_y) J_x_y->middleCols(first, count) = J_chunk;
+    if (log_det) log_det->segment(first, count) = log_det_chunk;
+  }
+  return v;
+}
+
+void CouplingInn::ForwardChunk(Eigen::Ref<Eigen::Matrix2Xd> v, Jacobians2* J_x_y,
+                               Eigen::VectorXd* log_det, InnTape::Chunk* tape) const {
+  const InnArchitecture& a = architecture_;
+  const Eigen::Index m = v.cols();
+  if (J_x_y) SetIdentity(J_x_y, m);
+  if (log_det) log_det->setZero(m);
+  tape->couplings.resize(2 * a.blocks);
   Eigen::RowVectorXd t, ds_du, dt_du;
   for (int b = 0; b < a.blocks; ++b) {
     for (int c = 0; c < 2; ++c) {
       const int q = 2 * b + c;
       const int i = c, j = 1 - c;  // update v_i conditioned on v_j
-      InnTape::Coupling& rec = tape ? tape->couplings[q] : scratch;
+      InnTape::Coupling& rec = tape->couplings[q];
       EvaluateSubnet(q, v.row(j), J_x_y != nullptr, &rec, &t, &ds_du, &dt_du);
       rec.updated_in = v.row(i);
       v.row(i) = (v.row(i).array() * rec.exp_s.array() + t.array()).matrix();
@@ -329,7 +357,6 @@ Eigen::Matrix2Xd CouplingInn::Forward(const Eigen::Ref<const Eigen::Matrix2Xd>& 
       }
     }
   }
-  return v;
 }
 
 Eigen::Matrix2Xd CouplingInn::Inverse(const Eigen::Ref<const Eigen::Matrix2Xd>& x,
@@ -377,17 +404,31 @@ Eigen::Matrix2Xd CouplingInn::Inverse(const Eigen::Ref<const Eigen::Matrix2Xd>& 
 void CouplingInn::Backward(const InnTape& tape, const Eigen::Ref<const Eigen::Matrix2Xd>& g,
                            Eigen::VectorXd* grad_theta, Eigen::Matrix2Xd* grad_y,
                            Eigen::MatrixXd* per_point) const {
-  const InnArchitecture& a = architecture_;
   const Eigen::Index m = g.cols();
-  if (tape.num_points != m || static_cast<int>(tape.couplings.size()) != 2 * a.blocks) {
+  Eigen::Index covered = 0;
+  for (const InnTape::Chunk& chunk : tape.chunks) {
+    if (chunk.first != covered || chunk.couplings.size() != 2u * architecture_.blocks) break;
+    covered += chunk.count;
+  }
+  if (tape.num_points != m || covered != m) {
     throw Error("CouplingInn::Backward: the tape does not match the cotangents (" +
                 std::to_string(tape.num_points) + " taped points, " + std::to_string(m) +
                 " cotangent columns)");
   }
-  const int per_subnet = a.NumSubnetParameters();
   if (grad_theta) grad_theta->setZero(num_parameters());
   if (per_point) per_point->resize(m, num_parameters());
   Eigen::Matrix2Xd G = g;
+  for (const InnTape::Chunk& chunk : tape.chunks) {
+    BackwardChunk(chunk, G.middleCols(chunk.first, chunk.count), grad_theta, per_point);
+  }
+  if (grad_y) *grad_y = std::move(G);
+}
+
+void CouplingInn::BackwardChunk(const InnTape::Chunk& tape, Eigen::Ref<Eigen::Matrix2Xd> G,
+                                Eigen::VectorXd* grad_theta, Eigen::MatrixXd* per_point) const {
+  const InnArchitecture& a = architecture_;
+  const Eigen::Index m = G.cols(), row0 = tape.first;
+  const int per_subnet = a.NumSubnetParameters();
   Eigen::MatrixXd delta, delta_prev;
   for (int b = a.blocks - 1; b >= 0; --b) {
     G = rotations_[b].transpose() * G;
@@ -417,12 +458,13 @@ void CouplingInn::Backward(const InnTape& tape, const Eigen::Ref<const Eigen::Ma
           for (int col = 0; col < layer.cols; ++col) {
             const auto a_col = a_prev.row(col).transpose().array();
             for (int row = 0; row < layer.rows; ++row) {
-              per_point->col(param_base + layer.weight_offset + row + layer.rows * col) =
+              per_point->col(param_base + layer.weight_offset + row + layer.rows * col).segment(row0, m) =
                   (delta.row(row).transpose().array() * a_col).matrix();
             }
           }
           for (int row = 0; row < layer.rows; ++row) {
-            per_point->col(param_base + layer.bias_offset + row) = delta.row(row).transpose();
+            per_point->col(param_base + layer.bias_offset + row).segment(row0, m) =
+                delta.row(row).transpose();
           }
         }
         ConstMatrixMap W(base + layer.weight_offset, layer.rows, layer.cols);
@@ -437,7 +479,6 @@ void CouplingInn::Backward(const InnTape& tape, const Eigen::Ref<const Eigen::Ma
       G.row(j) += (delta_prev.array() * rec.features_du.array()).colwise().sum().matrix();
     }
   }
-  if (grad_y) *grad_y = G;
 }
 
 void CouplingInn::ParameterJacobian(const Eigen::Ref<const Eigen::Matrix2Xd>& y,
@@ -547,6 +588,60 @@ void CouplingInn::InverseWithJacobian(const Eigen::Vector2d& x, Eigen::Vector2d*
   }
   *y = v;
   if (J_x_y) *J_x_y = M;
+}
+
+Eigen::Matrix2Xd SampleImageOfCircle(const CouplingInn& inn, const Eigen::Vector2d& centre,
+                                     double radius, double tolerance, int initial) {
+  if (initial < 3 || !(tolerance > 0.0)) {
+    throw InputError("SampleImageOfCircle: need at least 3 initial phases and a tolerance > 0");
+  }
+  auto circle = [&](const std::vector<double>& phases) {
+    Eigen::Matrix2Xd y(2, static_cast<Eigen::Index>(phases.size()));
+    for (std::size_t k = 0; k < phases.size(); ++k) {
+      y.col(static_cast<Eigen::Index>(k)) =
+          centre + radius * Eigen::Vector2d(std::cos(phases[k]), std::sin(phases[k]));
+    }
+    return y;
+  };
+  std::vector<double> phases(static_cast<std::size_t>(initial));
+  for (int k = 0; k < initial; ++k) phases[static_cast<std::size_t>(k)] = 2.0 * kPi * k / initial;
+  Eigen::Matrix2Xd points = inn.Forward(circle(phases));
+  for (int round = 0; round < 16; ++round) {
+    const std::size_t n = phases.size();
+    std::vector<double> middles(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double next = k + 1 < n ? phases[k + 1] : phases[0] + 2.0 * kPi;
+      middles[k] = 0.5 * (phases[k] + next);
+    }
+    const Eigen::Matrix2Xd mid_points = inn.Forward(circle(middles));
+    std::vector<double> refined;
+    std::vector<Eigen::Index> source;  // >= 0: column of points, < 0: -1 - column of mid_points
+    refined.reserve(2 * n);
+    source.reserve(2 * n);
+    bool any = false;
+    for (std::size_t k = 0; k < n; ++k) {
+      const Eigen::Index a = static_cast<Eigen::Index>(k);
+      const Eigen::Index b = static_cast<Eigen::Index>((k + 1) % n);
+      refined.push_back(phases[k]);
+      source.push_back(a);
+      const Eigen::Vector2d chord_middle = 0.5 * (points.col(a) + points.col(b));
+      if (!((mid_points.col(a) - chord_middle).norm() <= tolerance)) {
+        refined.push_back(middles[k]);
+        source.push_back(-1 - a);
+        any = true;
+      }
+    }
+    if (!any) break;
+    Eigen::Matrix2Xd next_points(2, static_cast<Eigen::Index>(refined.size()));
+    for (std::size_t k = 0; k < refined.size(); ++k) {
+      const Eigen::Index c = source[k];
+      next_points.col(static_cast<Eigen::Index>(k)) =
+          c >= 0 ? Eigen::Vector2d(points.col(c)) : Eigen::Vector2d(mid_points.col(-1 - c));
+    }
+    phases = std::move(refined);
+    points = std::move(next_points);
+  }
+  return points;
 }
 
 }  // namespace sddt

@@ -2,6 +2,7 @@
 // through the library and the CLI.
 #include "sddt/fit.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -35,6 +36,7 @@ FitOptions SmallOptions(const std::string& solver) {
   o.cycle_samples = 64;
   o.regularization_samples = 16;
   o.max_time_in_seconds = 60.0;
+  o.grow_with_complexity = false;
   return o;
 }
 
@@ -130,6 +132,76 @@ TEST(Fit, RefusesInadmissibleSketchesAndBadOptions) {
   std::string why;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("unknown solver"), std::string::npos);
+}
+
+// rho = perimeter / bbox diagonal: pi / sqrt(2) for a circle, so the least samples and the default
+// blocks; a star with deep, narrow spikes has a long perimeter for its box and gets more of both.
+TEST(Fit, SizeGrowsWithTheSketchsComplexityAndNotWithItsScale) {
+  FitOptions o;
+  const FitSize circle = ChooseFitSize(Ellipse(1.0, 1.0, 400), o);
+  EXPECT_NEAR(circle.complexity, 3.14159265358979 / std::sqrt(2.0), 1e-3);
+  EXPECT_EQ(circle.sketch_samples, 256);
+  EXPECT_EQ(circle.cycle_samples, 256);
+  EXPECT_EQ(circle.architecture.blocks, FitOptions::DefaultArchitecture().blocks);
+
+  // 12 spikes from radius 0.15 to 1: each edge about 0.86 long, 24 of them, diagonal about 2.8.
+  const Eigen::Matrix2Xd star = testing::Star(12, 1.0, 0.15);
+  const FitSize spiky = ChooseFitSize(star, o);
+  EXPECT_GT(spiky.complexity, 6.0);
+  EXPECT_GE(spiky.sketch_samples, 640);
+  EXPECT_EQ(spiky.sketch_samples % 64, 0);
+  EXPECT_EQ(spiky.architecture.blocks, static_cast<int>(std::lround(1.6 * spiky.complexity)));
+  const FitSize scaled = ChooseFitSize(1e4 * star, o);
+  EXPECT_NEAR(scaled.complexity, spiky.complexity, 1e-9 * spiky.complexity);
+  EXPECT_EQ(scaled.sketch_samples, spiky.sketch_samples);
+
+  // Explicit counts and a fixed architecture are used as given.
+  o.sketch_samples = 100;
+  o.cycle_samples = 50;
+  o.grow_with_complexity = false;
+  const FitSize fixed = ChooseFitSize(star, o);
+  EXPECT_EQ(fixed.sketch_samples, 100);
+  EXPECT_EQ(fixed.cycle_samples, 50);
+  EXPECT_EQ(fixed.architecture.blocks, o.architecture.blocks);
+
+  FitSummary summary;
+  FitOptions small = SmallOptions("lbfgs-smooth");
+  small.sketch_samples = 0;
+  small.cycle_samples = 0;
+  small.max_iterations = 20;
+  Fit(Ellipse(2.0, 1.0, 200), small, &summary);
+  EXPECT_EQ(summary.sketch_samples, 256);
+  EXPECT_EQ(summary.cycle_samples, 256);
+  EXPECT_GT(summary.complexity, 2.0);
+}
+
+TEST(Fit, RejectsCoarseToFineBlursOutsideTheirRange) {
+  FitOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.coarse_to_fine = {0.02, -0.01};
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("coarse_to_fine"), std::string::npos);
+  o.coarse_to_fine = {0.5};
+  EXPECT_FALSE(o.IsValid(&why));
+}
+
+// The coarse-to-fine start and the plain one both fit a smooth shape; the blurred targets are
+// gone at the end (the reported H is against the sketch itself, as an independent evaluation
+// confirms in ReachSmallHausdorffDistances).
+TEST(Fit, CoarseToFineStartFitsAsWellAsThePlainOne) {
+  const Eigen::Matrix2Xd sketch = RoundedSquare(1.0, 0.3, 200);
+  for (const bool coarse : {true, false}) {
+    FitOptions o = SmallOptions("lbfgs-smooth");
+    if (!coarse) o.coarse_to_fine.clear();
+    FitSummary summary;
+    const Model model = Fit(sketch, o, &summary);
+    ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
+    EXPECT_LT(summary.hausdorff_normalised, 0.02) << (coarse ? "coarse" : "plain");
+    // Both are exact to 1e-6 of the diagonal.
+    EXPECT_NEAR(EvaluateCycle(model, sketch).hausdorff, summary.hausdorff,
+                2e-6 * BoundingBoxDiagonal(sketch));
+  }
 }
 
 TEST(Fit, SummaryStartsOutAsNotSolved) {

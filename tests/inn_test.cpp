@@ -9,6 +9,7 @@
 #include <Eigen/LU>
 
 #include "sddt/error.hpp"
+#include "sddt/polyline_distance.hpp"
 
 namespace sddt {
 namespace {
@@ -189,6 +190,66 @@ TEST_P(InnProperties, BackwardAgreesWithTheJacobianAndFiniteDifferences) {
       EXPECT_NEAR(grad_y(d, k), fd, 1e-6 * std::max(1.0, std::abs(fd)));
     }
   }
+}
+
+// Batches are processed in chunks of columns: a batch that spans several chunks (with a ragged
+// last one) must give what the points give one at a time, and a reused tape must not carry
+// anything over from a previous, larger batch.
+TEST_P(InnProperties, BatchesSpanningSeveralChunksMatchSinglePoints) {
+  const int m = 613;
+  const Eigen::Matrix2Xd y = RandomPoints(m, 1.5, 21);
+  const Eigen::Matrix2Xd g = RandomPoints(m, 1.0, 22);
+  InnTape tape;
+  inn_.Forward(RandomPoints(1000, 1.0, 23), nullptr, nullptr, &tape);  // a larger batch first
+  Jacobians2 J;
+  Eigen::VectorXd log_det;
+  const Eigen::Matrix2Xd x = inn_.Forward(y, &J, &log_det, &tape);
+  Eigen::VectorXd grad;
+  Eigen::Matrix2Xd grad_y;
+  Eigen::MatrixXd rows;
+  inn_.Backward(tape, g, &grad, &grad_y, &rows);
+  ASSERT_EQ(rows.rows(), m);
+  Eigen::VectorXd grad_sum = Eigen::VectorXd::Zero(inn_.num_parameters());
+  InnWorkspace ws = inn_.MakeWorkspace();
+  for (int k : {0, 255, 256, 257, 511, 512, m - 1}) {
+    Eigen::Matrix2d Jk;
+    const Eigen::Vector2d xk = inn_.ForwardPoint(y.col(k), &Jk, ws);
+    EXPECT_LT((xk - x.col(k)).norm(), 1e-13) << "point " << k;
+    EXPECT_LT((Jk - Eigen::Map<const Eigen::Matrix2d>(J.col(k).data())).norm(), 1e-12);
+    EXPECT_NEAR(log_det[k], std::log(std::abs(Jk.determinant())), 1e-12);
+    InnTape one;
+    inn_.Forward(y.col(k), nullptr, nullptr, &one);
+    Eigen::VectorXd grad_k;
+    Eigen::Matrix2Xd grad_y_k;
+    inn_.Backward(one, g.col(k), &grad_k, &grad_y_k);
+    EXPECT_LT((grad_k.transpose() - rows.row(k)).cwiseAbs().maxCoeff(),
+              1e-12 * std::max(1.0, grad_k.cwiseAbs().maxCoeff()))
+        << "point " << k;
+    EXPECT_LT((grad_y_k.col(0) - grad_y.col(k)).norm(), 1e-12) << "point " << k;
+  }
+  for (int k = 0; k < m; ++k) grad_sum += rows.row(k).transpose();
+  EXPECT_LT((grad_sum - grad).cwiseAbs().maxCoeff(), 1e-10 * std::max(1.0, grad.norm()));
+}
+
+// The adaptive polyline of F(circle) stays within its tolerance of the curve: every point of a
+// much denser uniform sampling lies that close to it (the bisection only stops where chords are
+// straight to the tolerance), with fewer points than the uniform sampling.
+TEST_P(InnProperties, AdaptiveImageOfACircleIsWithinItsTolerance) {
+  const double tolerance = 1e-5;
+  const Eigen::Vector2d centre(0.2, -0.1);
+  const Eigen::Matrix2Xd polyline = SampleImageOfCircle(inn_, centre, 1.3, tolerance, 256);
+  const int dense = 1 << 17;
+  Eigen::Matrix2Xd y(2, dense);
+  for (int k = 0; k < dense; ++k) {
+    const double phi = 2.0 * 3.14159265358979323846 * k / dense;
+    y.col(k) = centre + 1.3 * Eigen::Vector2d(std::cos(phi), std::sin(phi));
+  }
+  const Eigen::Matrix2Xd curve = inn_.Forward(y);
+  Eigen::VectorXd d;
+  PolylineDistance(polyline).Query(curve, &d);
+  EXPECT_LT(d.maxCoeff(), 2.0 * tolerance);
+  EXPECT_LT(polyline.cols(), dense);
+  EXPECT_GT(polyline.cols(), 256);  // the random maps bend more than 256 chords can follow
 }
 
 TEST_P(InnProperties, NoNonFiniteValuesFarAway) {

@@ -31,8 +31,19 @@ struct FitOptions {
   // "smooth+ipopt", "smooth+mma" (the smooth surrogate, then an epigraph finish).
   std::string solver = "default";
   InnArchitecture architecture = DefaultArchitecture();
-  int sketch_samples = 256;      // n: sketch points resampled by arc length
-  int cycle_samples = 256;       // m: base-cycle samples for the cycle -> sketch direction
+  // Size from the sketch's complexity rho = perimeter / bounding-box diagonal (about 2.4 for a
+  // pentagon, 3 to 4 for most animals, 7.7 for the paper's eagle), measured in solvers/README.md:
+  //   n = m = 100 rho rounded up to a multiple of 64, in [256, 2048], when left at 0, so the
+  //   samples stay about 1% of the diagonal apart along the sketch;
+  //   with grow_with_complexity, blocks = max(architecture.blocks, min(16, round(1.6 rho))).
+  int sketch_samples = 0;  // n: sketch points resampled by arc length; 0: from rho
+  int cycle_samples = 0;   // m: base-cycle samples for the cycle -> sketch direction; 0: n
+  bool grow_with_complexity = true;
+  // Coarse to fine: the first stages of the smooth surrogate fit the sketch blurred along its arc
+  // length by a Gaussian of these standard deviations (fractions of the perimeter, one per stage),
+  // so that the cycle finds the overall shape before it is drawn into narrow features; the later
+  // stages fit the sketch itself. Empty: the sketch itself throughout.
+  std::vector<double> coarse_to_fine = {0.02, 0.01, 0.005, 0.002};
   bool phase_variables = true;   // one base-cycle phase per sketch point
   double regularization = 1e-5;  // alpha of the identity regulariser (forward variant)
   int regularization_samples = 64;
@@ -64,6 +75,8 @@ struct FitSummary {
   std::string solver;
   std::string architecture;
   int num_parameters = -1;
+  double complexity = -1.0;  // rho = perimeter / bbox diagonal of the sketch
+  int sketch_samples = -1, cycle_samples = -1;  // n and m as used
   int iterations = -1;
   int function_evaluations = -1;
   int jacobian_evaluations = -1;
@@ -81,6 +94,14 @@ struct FitSummary {
   std::string FullReport() const;
   std::string ToJson() const;
 };
+
+// The network and sample counts Fit() uses for a sketch under these options (see FitOptions).
+struct FitSize {
+  InnArchitecture architecture;
+  int sketch_samples = 0, cycle_samples = 0;
+  double complexity = 0.0;  // rho = perimeter / bounding-box diagonal
+};
+FitSize ChooseFitSize(const Eigen::Matrix2Xd& sketch, const FitOptions& options);
 
 // Fits a model to a sketch (the closed polyline in the user's units). The sketch is checked with
 // CheckAdmissibility first (default options; a small gap is closed, duplicates dropped): an

@@ -47,16 +47,22 @@ struct InnArchitecture {
 // Per-point 2x2 Jacobians, column k = [J(0,0), J(1,0), J(0,1), J(1,1)] (column-major) of point k.
 using Jacobians2 = Eigen::Matrix<double, 4, Eigen::Dynamic>;
 
-// Intermediates of one batched forward pass, kept for a reverse pass at the same points.
+// Intermediates of one batched forward pass, kept for a reverse pass at the same points. The batch
+// is processed in chunks of columns small enough to stay in cache; a tape reused for a batch of the
+// same size reuses its buffers (no allocation after the first pass).
 struct InnTape {
   struct Coupling {
     Eigen::RowVectorXd updated_in;           // the updated coordinate before the coupling
     Eigen::RowVectorXd s, exp_s;             // clamped log-scale and its exponential
-    Eigen::MatrixXd features;                // subnet inputs (NumFeatures x M)
+    Eigen::MatrixXd features;                // subnet inputs (NumFeatures x chunk)
     Eigen::MatrixXd features_du;             // d features / d u
     std::vector<Eigen::MatrixXd> pre, post;  // per hidden layer: pre-activation, activation
   };
-  std::vector<Coupling> couplings;  // 2 * blocks, in forward order
+  struct Chunk {
+    Eigen::Index first = 0, count = 0;  // columns [first, first + count) of the batch
+    std::vector<Coupling> couplings;    // 2 * blocks, in forward order
+  };
+  std::vector<Chunk> chunks;
   int num_points = 0;
 };
 
@@ -114,6 +120,11 @@ class CouplingInn {
     int rows, cols, weight_offset, bias_offset;
   };
   void BuildLayout();
+  // Forward and Backward on one chunk of columns (the public versions split the batch).
+  void ForwardChunk(Eigen::Ref<Eigen::Matrix2Xd> v, Jacobians2* J_x_y, Eigen::VectorXd* log_det,
+                    InnTape::Chunk* tape) const;
+  void BackwardChunk(const InnTape::Chunk& tape, Eigen::Ref<Eigen::Matrix2Xd> G,
+                     Eigen::VectorXd* grad_theta, Eigen::MatrixXd* per_point) const;
   // Subnet q on the conditioning values u: fills rec (features, layers, s, exp_s), the shift t and,
   // when want_du, the derivatives of s and t with respect to u.
   void EvaluateSubnet(int q, const Eigen::Ref<const Eigen::RowVectorXd>& u, bool want_du,
@@ -128,5 +139,13 @@ class CouplingInn {
   std::vector<Layer> layers_;               // depth + 1 layers of one subnet (offsets within it)
   std::vector<Eigen::Matrix2d> rotations_;  // one per block
 };
+
+// The image F(C) of the circle C (centre, radius) as a closed polyline that stays within
+// `tolerance` of the curve: `initial` equal phases, then every chord whose midpoint's image lies
+// farther than the tolerance from the chord's midpoint is bisected, for up to 16 rounds. Equal
+// phases alone miss the short, sharp excursions a fitted F can put between samples (and so
+// under-estimate a Hausdorff distance).
+Eigen::Matrix2Xd SampleImageOfCircle(const CouplingInn& inn, const Eigen::Vector2d& centre,
+                                     double radius, double tolerance, int initial = 4096);
 
 }  // namespace sddt

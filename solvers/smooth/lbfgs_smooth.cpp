@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "backend.hpp"
+#include "sddt/sketch.hpp"
 
 namespace sddt::solvers {
 namespace {
@@ -53,6 +54,30 @@ double Objective(unsigned n, const double* x_raw, double* grad_raw, void* data) 
   return std::isfinite(value) ? value : std::numeric_limits<double>::max();
 }
 
+// The sketch blurred along its arc length by a circular Gaussian of standard deviation sigma (a
+// fraction of the perimeter): n samples in the same arc-length positions as the sketch samples,
+// and a polyline four times denser.
+void BlurredSketch(const Eigen::Matrix2Xd& polyline, int n, double sigma, Eigen::Matrix2Xd* samples,
+                   Eigen::Matrix2Xd* dense_out) {
+  const int dense_count = 4 * n;
+  const Eigen::Matrix2Xd dense = ResampleByArcLength(polyline, dense_count);
+  const double s = sigma * dense_count;  // in dense samples
+  const int half = std::min(static_cast<int>(std::ceil(3.0 * s)), dense_count / 2);
+  Eigen::VectorXd kernel(2 * half + 1);
+  for (int i = -half; i <= half; ++i) kernel[i + half] = std::exp(-0.5 * i * i / (s * s));
+  kernel /= kernel.sum();
+  Eigen::Matrix2Xd blurred = Eigen::Matrix2Xd::Zero(2, dense_count);
+  for (int k = 0; k < dense_count; ++k) {
+    for (int i = -half; i <= half; ++i) {
+      const int source = ((k + i) % dense_count + dense_count) % dense_count;
+      blurred.col(k) += kernel[i + half] * dense.col(source);
+    }
+  }
+  samples->resize(2, n);
+  for (int k = 0; k < n; ++k) samples->col(k) = blurred.col(4 * k);
+  *dense_out = blurred;
+}
+
 }  // namespace
 
 BackendResult RunSmoothLbfgs(BackendContext& context, const Eigen::VectorXd& x0) {
@@ -67,14 +92,32 @@ BackendResult RunSmoothLbfgs(BackendContext& context, const Eigen::VectorXd& x0)
   problem.Terms(x0, &sq);
   state.best_max = sq.maxCoeff();
 
-  // tau as a fraction of the current largest term: 1 is close to a (weighted) mean, 0.01 is
+  // tau as a fraction of the current largest term (and, stage by stage, the coarse-to-fine blur
+  // of the targets: see FitOptions::coarse_to_fine): 1 is close to a (weighted) mean, 0.01 is
   // within a few percent of the max.
   const std::vector<double> ratios = {1.0, 0.3, 0.1, 0.03, 0.01};
   const int total_evaluations = options.max_iterations > 0 ? options.max_iterations : 1500;
   std::vector<double> x(x0.data(), x0.data() + x0.size());
   nlopt::result status = nlopt::SUCCESS;
   std::string status_word = "SUCCESS";
+  const std::vector<double>& blur = options.coarse_to_fine;
   for (std::size_t s = 0; s < ratios.size() && !context.TimeUp(); ++s) {
+    const double sigma = s < blur.size() ? blur[s] : 0.0;
+    const double previous_sigma = s > 0 && s - 1 < blur.size() ? blur[s - 1] : 0.0;
+    if (sigma > 0.0 || previous_sigma > 0.0) {
+      if (sigma > 0.0) {
+        Eigen::Matrix2Xd samples, dense;
+        BlurredSketch(problem.setup().sketch_polyline, problem.num_sketch_terms(), sigma, &samples,
+                      &dense);
+        problem.SetTargets(samples, dense);
+      } else {
+        problem.SetTargets(problem.setup().sketch_samples, problem.setup().sketch_polyline);
+      }
+      // The targets changed: the best point is judged afresh from where the last stage ended.
+      state.best_x = Eigen::Map<const Eigen::VectorXd>(x.data(), x.size());
+      problem.Terms(state.best_x, &sq);
+      state.best_max = sq.maxCoeff();
+    }
     problem.Terms(Eigen::Map<const Eigen::VectorXd>(x.data(), x.size()), &sq);
     state.tau = std::max(ratios[s] * sq.maxCoeff(), 1e-14);
     std::ostringstream stage;
@@ -103,6 +146,10 @@ BackendResult RunSmoothLbfgs(BackendContext& context, const Eigen::VectorXd& x0)
     }
     // Continue the next stage from the best point seen (LBFGS may end on a worse evaluation).
     std::copy(state.best_x.data(), state.best_x.data() + state.best_x.size(), x.begin());
+  }
+  // Whatever stage it stopped in, a later finish measures against the sketch itself.
+  if (!blur.empty()) {
+    problem.SetTargets(problem.setup().sketch_samples, problem.setup().sketch_polyline);
   }
   result.x = state.best_x;
   result.backend_status = status_word;

@@ -26,7 +26,8 @@ struct FitCliOptions {
   std::string sketch, output, summary_path, depth_mode = "plane";
   FitOptions fit;
   double max_gap = 0.05;
-  bool json = false, quiet = false, no_phases = false;
+  bool json = false, quiet = false, no_phases = false, no_coarse_to_fine = false;
+  CLI::Option* blocks_option = nullptr;
 };
 
 Command SetupFit(CLI::App& app) {
@@ -42,9 +43,10 @@ Command SetupFit(CLI::App& app) {
                   "default | ipopt | nlopt-mma | nlopt-ccsaq | nlopt-slsqp | nlopt-auglag | "
                   "lbfgs-smooth | adam | smooth+ipopt | smooth+mma")
       ->capture_default_str();
-  sub->add_option("--blocks", o->fit.architecture.blocks, "Coupling blocks")
-      ->check(CLI::Range(1, 256))
-      ->capture_default_str();
+  o->blocks_option =
+      sub->add_option("--blocks", o->fit.architecture.blocks,
+                      "Coupling blocks (default: 8, more for intricate sketches, up to 16)")
+          ->check(CLI::Range(1, 256));
   sub->add_option("--width", o->fit.architecture.width, "Hidden units per subnet layer")
       ->check(CLI::Range(1, 4096))
       ->capture_default_str();
@@ -63,15 +65,17 @@ Command SetupFit(CLI::App& app) {
                   "Iteration (evaluation) budget; 0: the solver's default")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  sub->add_option("--samples", o->fit.sketch_samples, "Sketch samples n (arc-length resampling)")
-      ->check(CLI::Range(8, 100000))
-      ->capture_default_str();
-  sub->add_option("--cycle-samples", o->fit.cycle_samples, "Base-cycle samples m")
-      ->check(CLI::Range(8, 100000))
-      ->capture_default_str();
+  sub->add_option("--samples", o->fit.sketch_samples,
+                  "Sketch samples n (arc-length resampling; default: 100 per bbox diagonal of "
+                  "perimeter, 256 to 2048)")
+      ->check(CLI::Range(8, 100000));
+  sub->add_option("--cycle-samples", o->fit.cycle_samples, "Base-cycle samples m (default: n)")
+      ->check(CLI::Range(8, 100000));
   sub->add_option("--regularization", o->fit.regularization, "Weight of the identity regulariser")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  sub->add_flag("--no-coarse-to-fine", o->no_coarse_to_fine,
+                "Fit the sketch itself from the start (no blurred first stages)");
   sub->add_flag("--no-phases", o->no_phases,
                 "Re-assign sketch phases to the nearest cycle sample instead of optimising them");
   sub->add_option("--max-gap", o->max_gap, "Largest closing gap, as a fraction of the perimeter")
@@ -94,6 +98,9 @@ Command SetupFit(CLI::App& app) {
             }
             FitOptions options = o->fit;
             options.phase_variables = !o->no_phases;
+            if (o->no_coarse_to_fine) options.coarse_to_fine.clear();
+            // An explicit block count is used as given.
+            if (o->blocks_option->count() > 0) options.grow_with_complexity = false;
             std::string why;
             if (!options.IsValid(&why)) {
               std::cerr << "sddt fit: " << why << "\n";
@@ -106,8 +113,11 @@ Command SetupFit(CLI::App& app) {
             if (!o->quiet) {
               for (const auto& note : input.notes) std::cerr << "sddt fit: " << note << "\n";
               for (const auto& w : report.warnings) std::cerr << "sddt fit: warning: " << w << "\n";
-              std::cerr << "sddt fit: " << sketch.cols() << " points, solver " << options.solver
-                        << ", " << options.architecture.Describe() << "\n";
+              const FitSize size = ChooseFitSize(sketch, options);
+              std::cerr << "sddt fit: " << sketch.cols() << " points (complexity "
+                        << size.complexity << "), solver " << options.solver << ", "
+                        << size.architecture.Describe() << ", n = " << size.sketch_samples
+                        << ", m = " << size.cycle_samples << "\n";
               double last_print = -1.0;
               options.progress = [=](const FitIteration& row) mutable {
                 // On a terminal: one line rewritten in place; in a log: a line per second.
