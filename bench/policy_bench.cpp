@@ -1,5 +1,5 @@
 // Kernels of the learned policy for two or three architecture sizes: one f(x) query (the 1 kHz
-// control loop; target <= 5 us for the default architecture), a batch of 1e5 queries, F and
+// control loop; target <= 5 us for the fit's default architecture), a batch of 1e5 queries, F and
 // F^-1 batches, and the per-point parameter Jacobian for 400 points.
 //   build-*/bench/policy_bench --benchmark_counters_tabular=true
 #include <random>
@@ -7,6 +7,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "sddt/fit.hpp"
 #include "sddt/model.hpp"
 #include "sddt/policy.hpp"
 
@@ -14,8 +15,11 @@ namespace {
 
 using sddt::InnArchitecture;
 
+// 0: small; 1: InnArchitecture's own default (8 blocks, width 32, depth 2); 2: large; 3: the fit's
+// default (FitOptions::DefaultArchitecture, 8 blocks of 13-16-2 tanh); 4: the largest the fit
+// grows to for intricate sketches (16 blocks of the same subnets).
 InnArchitecture Architecture(int index) {
-  InnArchitecture a;  // index 1: the default (8 blocks, width 32, depth 2)
+  InnArchitecture a;
   if (index == 0) {
     a.blocks = 4;
     a.width = 16;
@@ -23,6 +27,9 @@ InnArchitecture Architecture(int index) {
     a.blocks = 12;
     a.width = 64;
     a.fourier_frequencies = 4;
+  } else if (index >= 3) {
+    a = sddt::FitOptions::DefaultArchitecture();
+    if (index == 4) a.blocks = 16;
   }
   return a;
 }
@@ -68,7 +75,7 @@ void BM_PolicyVelocitySingle(benchmark::State& state) {
   }
   Label(state, policy.model().architecture);
 }
-BENCHMARK(BM_PolicyVelocitySingle)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PolicyVelocitySingle)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
 
 void BM_PolicyVelocityBatch(benchmark::State& state) {
   const sddt::Policy policy(RandomModel(static_cast<int>(state.range(0))));
@@ -87,7 +94,7 @@ void BM_InnForwardBatch(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * points.cols());
   Label(state, inn.architecture());
 }
-BENCHMARK(BM_InnForwardBatch)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_InnForwardBatch)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
 void BM_InnInverseBatch(benchmark::State& state) {
   sddt::CouplingInn inn(Architecture(static_cast<int>(state.range(0))));

@@ -118,6 +118,14 @@ BackendResult RunSmoothLbfgs(BackendContext& context, const Eigen::VectorXd& x0)
       problem.Terms(state.best_x, &sq);
       state.best_max = sq.maxCoeff();
     }
+    if (s > 0 && problem.num_phases() == 0) {
+      // Without phase variables the phases are re-assigned between stages (outer iterations) to
+      // the nearest points of the current cycle; the best point is then judged afresh.
+      state.best_x = Eigen::Map<const Eigen::VectorXd>(x.data(), x.size());
+      problem.ReassignPhases(state.best_x);
+      problem.Terms(state.best_x, &sq);
+      state.best_max = sq.maxCoeff();
+    }
     problem.Terms(Eigen::Map<const Eigen::VectorXd>(x.data(), x.size()), &sq);
     state.tau = std::max(ratios[s] * sq.maxCoeff(), 1e-14);
     std::ostringstream stage;

@@ -414,7 +414,8 @@ Row RunTask(const Task& task, double max_time) {
       Model model;
       {
         std::unique_lock<std::mutex> lock(IpoptMutex(), std::defer_lock);
-        if (task.method == "ipopt" || task.method == "default") lock.lock();
+        // Ipopt 3.11 with MUMPS is not thread-safe: one Ipopt solve at a time.
+        if (task.method.find("ipopt") != std::string::npos) lock.lock();
         const auto fit_start = Clock::now();
         model = Fit(sketch, options, &summary);
         row[4] = Number(std::chrono::duration<double>(Clock::now() - fit_start).count());
