@@ -93,7 +93,7 @@ def main():
     ap.add_argument("--dataset", default="datasets/silhouettes")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", default="accuracy,adam,scale,size,phases")
-    ap.add_argument("--adam-time", type=float, default=90.0)
+    ap.add_argument("--adam-time", type=float, default=120.0)
     args = ap.parse_args()
     studies = set(args.only.split(","))
     os.makedirs(args.out, exist_ok=True)

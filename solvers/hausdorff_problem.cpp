@@ -183,6 +183,36 @@ void HausdorffProblem::ReassignPhases(const Eigen::VectorXd& x, int samples) {
   for (int k = 0; k < num_sketch_terms(); ++k) fixed_phases_[k] = kTwoPi * index[k] / samples;
 }
 
+int HausdorffProblem::AddWorstCyclePoints(const Eigen::VectorXd& x, int max_new) {
+  const int room = 2 * setup_.cycle_samples - num_cycle_terms();
+  max_new = std::min(max_new, room);
+  if (max_new <= 0) return 0;
+  SetTheta(x);
+  // What the samples see now.
+  Eigen::VectorXd sampled;
+  sketch_distance_.Query(inn_.Forward(cycle_points_), &sampled);
+  const double seen = sampled.maxCoeff();
+  // The whole cycle, to a small fraction of the samples' spacing.
+  std::vector<double> phases;
+  const Eigen::Matrix2Xd dense = SampleImageOfCircle(inn_, Eigen::Vector2d::Zero(), 1.0, 1e-4,
+                                                     4 * setup_.cycle_samples, 1 << 18, &phases);
+  Eigen::VectorXd d;
+  sketch_distance_.Query(dense, &d);
+  const Eigen::Index count = d.size();
+  std::vector<std::pair<double, double>> peaks;  // (distance, phase)
+  for (Eigen::Index k = 0; k < count; ++k) {
+    const double before = d[(k + count - 1) % count], after = d[(k + 1) % count];
+    if (d[k] > seen && d[k] >= before && d[k] >= after) peaks.emplace_back(d[k], phases[k]);
+  }
+  std::sort(peaks.begin(), peaks.end(), [](const auto& a, const auto& b) { return a > b; });
+  const int added = std::min(max_new, static_cast<int>(peaks.size()));
+  if (added == 0) return 0;
+  const Eigen::Index old_count = cycle_points_.cols();
+  cycle_points_.conservativeResize(2, old_count + added);
+  for (int i = 0; i < added; ++i) cycle_points_.col(old_count + i) = Circle(peaks[i].second);
+  return added;
+}
+
 void HausdorffProblem::SetTargets(const Eigen::Matrix2Xd& samples,
                                   const Eigen::Matrix2Xd& polyline) {
   if (samples.cols() != setup_.sketch_samples.cols()) {

@@ -74,6 +74,13 @@ class HausdorffProblem {
   // learned cycle sampled at `samples` phases. No-op with phase variables.
   void ReassignPhases(const Eigen::VectorXd& x, int samples = 2048);
 
+  // Exchange step for the semi-infinite cycle -> sketch constraint: finds the points of the whole
+  // learned cycle (adaptively sampled) that lie farther from the targets than every cycle sample
+  // does, and adds the phases of up to max_new of the worst local maxima as cycle samples, so
+  // that excursions between the fixed samples become visible to the solver. Extra samples are
+  // capped at the setup's m in total. Returns how many were added.
+  int AddWorstCyclePoints(const Eigen::VectorXd& x, int max_new);
+
   // Replaces the targets the terms measure against (n samples, same order, and the polyline the
   // cycle samples' distances are taken to), e.g. by a smoothed sketch for a coarse-to-fine start.
   // ExactHausdorff keeps measuring against the setup's sketch.

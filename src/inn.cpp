@@ -591,7 +591,8 @@ void CouplingInn::InverseWithJacobian(const Eigen::Vector2d& x, Eigen::Vector2d*
 }
 
 Eigen::Matrix2Xd SampleImageOfCircle(const CouplingInn& inn, const Eigen::Vector2d& centre,
-                                     double radius, double tolerance, int initial) {
+                                     double radius, double tolerance, int initial,
+                                     int max_points, std::vector<double>* phases_out) {
   if (initial < 3 || !(tolerance > 0.0)) {
     throw InputError("SampleImageOfCircle: need at least 3 initial phases and a tolerance > 0");
   }
@@ -631,7 +632,7 @@ Eigen::Matrix2Xd SampleImageOfCircle(const CouplingInn& inn, const Eigen::Vector
         any = true;
       }
     }
-    if (!any) break;
+    if (!any || static_cast<Eigen::Index>(refined.size()) > max_points) break;
     Eigen::Matrix2Xd next_points(2, static_cast<Eigen::Index>(refined.size()));
     for (std::size_t k = 0; k < refined.size(); ++k) {
       const Eigen::Index c = source[k];
@@ -641,6 +642,7 @@ Eigen::Matrix2Xd SampleImageOfCircle(const CouplingInn& inn, const Eigen::Vector
     phases = std::move(refined);
     points = std::move(next_points);
   }
+  if (phases_out) *phases_out = std::move(phases);
   return points;
 }
 

@@ -442,10 +442,10 @@ struct Scene2 {
 };
 
 void DrawCycles(const Scene2& s, cv::Mat& image, const cv::Rect& cell,
-                std::vector<PlotPanel>* out) {
+                std::vector<PlotPanel>* out, const std::string& title = "Cycles on the surface") {
   Bounds bounds = s.CycleBounds();
   bounds.Add(s.base_cycle);
-  Axes ax(image, cell, "Cycles on the surface", SurfaceView(), bounds, "a", "b");
+  Axes ax(image, cell, title, SurfaceView(), bounds, "a", "b");
   const int w = ax.line();
   std::vector<LegendEntry> legend = {{"base cycle", kBlue, w}};
   ax.Curve(s.base_cycle, true, kBlue, w);
@@ -781,7 +781,12 @@ Plot RenderPlot(const Model& model, const Eigen::Matrix2Xd& sketch, const PlotOp
   const cv::Rect whole(0, 0, options.width, options.height);
   switch (options.kind) {
     case PlotKind::kCycles:
-      DrawCycles(s, image, whole, &plot.panels);
+      // A single cycles figure takes the title in place of the generic one (e.g. a shape name).
+      if (options.title.empty()) {
+        DrawCycles(s, image, whole, &plot.panels);
+      } else {
+        DrawCycles(s, image, whole, &plot.panels, options.title);
+      }
       break;
     case PlotKind::kField:
       DrawField(s, options, image, whole, &plot.panels);

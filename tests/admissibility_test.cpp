@@ -14,6 +14,7 @@
 #include "sddt/admissibility.hpp"
 #include "sddt/error.hpp"
 #include "sddt/sketch.hpp"
+#include "testing/cli.hpp"
 #include "testing/shapes.hpp"
 
 namespace sddt {
@@ -363,32 +364,16 @@ TEST(Admissibility, ScaleInvariance) {
 
 // ---- the sddt validate command ----------------------------------------------------------------
 
-class ValidateCli : public ::testing::Test {
+class ValidateCli : public testing::CliTest {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("sddt_validate_test_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
   // Runs `sddt validate ARGS`, returns the exit status and the stdout.
-  int Run(const std::string& args, std::string* out = nullptr) const {
-    const std::string stdout_path = Path("stdout.txt");
-    const std::string command = std::string("\"") + SDDT_CLI_PATH + "\" validate " + args +
-                                " > \"" + stdout_path + "\" 2> \"" + Path("stderr.txt") + "\"";
-    const int status = std::system(command.c_str());
-    if (out) {
-      std::ifstream in(stdout_path);
-      *out = std::string(std::istreambuf_iterator<char>(in), {});
-    }
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  int Run(const std::string& args, std::string* out = nullptr) {
+    last_ = CliTest::Run("validate " + args);
+    if (out) *out = last_.out;
+    return last_.code;
   }
-  std::string Stderr() const {
-    std::ifstream in(Path("stderr.txt"));
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  }
-  std::filesystem::path dir_;
+  std::string Stderr() const { return last_.err; }
+  testing::CliResult last_;
 };
 
 TEST_F(ValidateCli, ExitCodesAndJson) {

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "sddt/sketch.hpp"
+#include "testing/cli.hpp"
 #include "testing/shapes.hpp"
 
 namespace sddt {
@@ -24,18 +25,12 @@ constexpr const char* kHeader =
     "shape,solver,seed,status,time,iterations,H,H_normalised,contact_H,H_abs,contact_H_abs,"
     "contact_points,eval_time,params,oas,message";
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using Result = testing::CliResult;
 
-class BenchCli : public ::testing::Test {
+class BenchCli : public testing::CliTest {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("sddt_bench_cli_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
+    CliTest::SetUp();
     fs::create_directories(dir_ / "data");
     // The real manifest's columns; two small shapes in pixel-like units.
     std::ofstream manifest(dir_ / "data" / "manifest.csv");
@@ -47,16 +42,7 @@ class BenchCli : public ::testing::Test {
     WriteSketchCsv(testing::Ellipse(80.0, 50.0, 150, 0.0, {300.0, 250.0}),
                    (dir_ / "data" / "egg.csv").string());
   }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-
-  static std::string Read(const std::string& path) {
-    std::ifstream in(path);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
+  static std::string Read(const std::string& path) { return testing::ReadFile(path); }
   static std::vector<std::string> Lines(const std::string& path) {
     std::ifstream in(path);
     std::vector<std::string> lines;
@@ -78,20 +64,7 @@ class BenchCli : public ::testing::Test {
     return keys;
   }
 
-  Result Run(const std::string& args) const {
-    const std::string out = Path("stdout.txt"), err = Path("stderr.txt");
-    const std::string command =
-        std::string("'") + SDDT_CLI_PATH + "' " + args + " >'" + out + "' 2>'" + err + "'";
-    const int status = std::system(command.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = Read(out);
-    r.err = Read(err);
-    return r;
-  }
   std::string Data() const { return "'" + Path("data") + "'"; }
-
-  fs::path dir_;
 };
 
 TEST_F(BenchCli, WritesTheCsvWithTheExactHeaderAndASummary) {
@@ -109,6 +82,30 @@ TEST_F(BenchCli, WritesTheCsvWithTheExactHeaderAndASummary) {
   EXPECT_NE(md.find("| lbfgs-smooth |"), std::string::npos) << md;
   EXPECT_NE(md.find("median H"), std::string::npos);
   EXPECT_FALSE(fs::exists(Path("r.csv.tmp." + std::to_string(::getpid()))));
+}
+
+// --models keeps every fitted model (it evaluates to the row's H); --no-contact leaves the contact
+// columns at -1 and the rest of the row as without it.
+TEST_F(BenchCli, SavesModelsAndSkipsContactOnRequest) {
+  const Result r = Run("bench " + Data() + " --solvers lbfgs-smooth --shapes egg --max-time 2 -q " +
+                       "--no-contact --models '" + Path("models") + "' -o '" + Path("r.csv") + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto lines = Lines(Path("r.csv"));
+  ASSERT_EQ(lines.size(), 2u);
+  std::vector<std::string> cells;
+  std::stringstream row(lines[1]);
+  for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+  ASSERT_GE(cells.size(), 12u);
+  EXPECT_EQ(cells[8], "-1");   // contact_H
+  EXPECT_EQ(cells[11], "-1");  // contact_points
+  const std::string model = Path("models/egg.lbfgs-smooth.0.model.json");
+  ASSERT_TRUE(fs::exists(model));
+  const Result e = Run("eval '" + model + "' '" + Path("data/egg.csv") + "' --json");
+  ASSERT_EQ(e.code, 0) << e.err;
+  const double h_row = std::stod(cells[9]);
+  const auto at = e.out.find("\"hausdorff\":");
+  ASSERT_NE(at, std::string::npos) << e.out;
+  EXPECT_NEAR(std::stod(e.out.substr(at + 12)), h_row, 1e-4 * h_row + 1e-9);
 }
 
 TEST_F(BenchCli, ShardsMergeToTheUnshardedRun) {

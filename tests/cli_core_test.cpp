@@ -9,6 +9,8 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
+
+#include "testing/cli.hpp"
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
@@ -21,42 +23,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using Result = testing::CliResult;
 
-class CliCore : public ::testing::Test {
+class CliCore : public testing::CliTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("sddt_cli_core_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-
-  static std::string Read(const std::string& path) {
-    std::ifstream in(path);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-
-  Result Run(const std::string& args) const {
-    const std::string out = Path("stdout.txt"), err = Path("stderr.txt");
-    const std::string command =
-        std::string("'") + SDDT_CLI_PATH + "' " + args + " >'" + out + "' 2>'" + err + "'";
-    const int status = std::system(command.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = Read(out);
-    r.err = Read(err);
-    return r;
-  }
+  static std::string Read(const std::string& path) { return testing::ReadFile(path); }
 
   static std::vector<std::vector<double>> ReadCsv(const std::string& path, std::string* header) {
     std::ifstream in(path);
@@ -72,8 +43,6 @@ class CliCore : public ::testing::Test {
     }
     return rows;
   }
-
-  fs::path dir_;
 };
 
 TEST_F(CliCore, InitInfoRolloutCycle) {

@@ -16,6 +16,7 @@
 
 #include "sddt/error.hpp"
 #include "sddt/sketch.hpp"
+#include "testing/cli.hpp"
 #include "testing/shapes.hpp"
 
 namespace sddt {
@@ -211,27 +212,20 @@ TEST(Fit, SummaryStartsOutAsNotSolved) {
 }
 
 // The CLI: exit codes and files.
-class FitCli : public ::testing::Test {
+class FitCli : public testing::CliTest {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("sddt_fit_cli_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
+  // The exit status; Read("stdout") / Read("stderr") give the last run's streams, Read(name) a
+  // file of the scratch directory.
   int Run(const std::string& args) {
-    const std::string command = std::string(SDDT_CLI_PATH) + " " + args + " > " +
-                                (dir_ / "stdout").string() + " 2> " + (dir_ / "stderr").string();
-    const int status = std::system(command.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    last_ = CliTest::Run(args);
+    return last_.code;
   }
-  std::string Read(const std::string& name) {
-    std::ifstream in(dir_ / name);
-    return std::string(std::istreambuf_iterator<char>(in), {});
+  std::string Read(const std::string& name) const {
+    if (name == "stdout") return last_.out;
+    if (name == "stderr") return last_.err;
+    return testing::ReadFile(Path(name));
   }
-  std::string Path(const std::string& name) { return (dir_ / name).string(); }
-  std::filesystem::path dir_;
+  testing::CliResult last_;
 };
 
 TEST_F(FitCli, FitsWritesAModelAndEvaluatesIt) {

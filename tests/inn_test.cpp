@@ -250,6 +250,10 @@ TEST_P(InnProperties, AdaptiveImageOfACircleIsWithinItsTolerance) {
   EXPECT_LT(d.maxCoeff(), 2.0 * tolerance);
   EXPECT_LT(polyline.cols(), dense);
   EXPECT_GT(polyline.cols(), 256);  // the random maps bend more than 256 chords can follow
+  // A cap on the points stops the refinement before it would pass the cap.
+  const Eigen::Matrix2Xd capped = SampleImageOfCircle(inn_, centre, 1.3, tolerance, 256, 300);
+  EXPECT_GE(capped.cols(), 256);
+  EXPECT_LE(capped.cols(), 300);
 }
 
 TEST_P(InnProperties, NoNonFiniteValuesFarAway) {

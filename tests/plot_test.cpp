@@ -20,6 +20,7 @@
 #include "sddt/fit.hpp"
 #include "sddt/policy.hpp"
 #include "sddt/sketch.hpp"
+#include "testing/cli.hpp"
 #include "testing/shapes.hpp"
 
 namespace sddt {
@@ -415,27 +416,14 @@ TEST_F(OverlayFixture, PointsBehindTheCameraAreLeftOut) {
 
 // ---------------------------------------------------------------------------------------------
 
-struct PlotFiles : ::testing::Test {
-  fs::path dir;
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir = fs::temp_directory_path() /
-          ("sddt_plot_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
+struct PlotFiles : testing::CliTest {
+  // The exit status; Err() gives the last run's stderr.
+  int Run(const std::string& args, const std::string& env = "") {
+    last_ = CliTest::Run(args, env);
+    return last_.code;
   }
-  void TearDown() override { fs::remove_all(dir); }
-  std::string Path(const std::string& name) const { return (dir / name).string(); }
-  int Run(const std::string& args, const std::string& env = "") const {
-    const std::string command = env + " '" + std::string(SDDT_CLI_PATH) + "' " + args + " >'" +
-                                Path("out.txt") + "' 2>'" + Path("err.txt") + "'";
-    const int status = std::system(command.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  std::string Err() const {
-    std::ifstream in(Path("err.txt"));
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  }
+  std::string Err() const { return last_.err; }
+  testing::CliResult last_;
 };
 
 TEST_F(PlotFiles, PngRoundTripIsExact) {

@@ -44,6 +44,9 @@ struct FitOptions {
   // so that the cycle finds the overall shape before it is drawn into narrow features; the later
   // stages fit the sketch itself. Empty: the sketch itself throughout.
   std::vector<double> coarse_to_fine = {0.02, 0.01, 0.005, 0.002};
+  // Exchange steps: between the smooth surrogate's stages, the worst points of the whole learned
+  // cycle that no cycle sample sees join the cycle samples (up to m / 8 per stage, m in total).
+  bool exchange_cycle_samples = true;
   bool phase_variables = true;   // one base-cycle phase per sketch point
   double regularization = 1e-5;  // alpha of the identity regulariser (forward variant)
   int regularization_samples = 64;

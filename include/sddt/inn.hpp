@@ -142,10 +142,13 @@ class CouplingInn {
 
 // The image F(C) of the circle C (centre, radius) as a closed polyline that stays within
 // `tolerance` of the curve: `initial` equal phases, then every chord whose midpoint's image lies
-// farther than the tolerance from the chord's midpoint is bisected, for up to 16 rounds. Equal
-// phases alone miss the short, sharp excursions a fitted F can put between samples (and so
-// under-estimate a Hausdorff distance).
+// farther than the tolerance from the chord's midpoint is bisected, for up to 16 rounds and
+// max_points points (a round that would pass it is not done). Equal phases alone miss the short,
+// sharp excursions a fitted F can put between samples (and so under-estimate a Hausdorff distance).
+// `phases`, when given, receives each point's phase on the circle (increasing, in [0, 2 pi)).
 Eigen::Matrix2Xd SampleImageOfCircle(const CouplingInn& inn, const Eigen::Vector2d& centre,
-                                     double radius, double tolerance, int initial = 4096);
+                                     double radius, double tolerance, int initial = 4096,
+                                     int max_points = 1 << 20,
+                                     std::vector<double>* phases = nullptr);
 
 }  // namespace sddt

@@ -53,7 +53,7 @@ struct PlotOptions {
   int trajectory_starts = 8;        // 3D rollouts of the `trajectories` plot
   double trajectory_periods = 3.0;  // their duration in periods of the cycle
   std::uint64_t seed = 0;           // of the rollout starts
-  std::string title;                // optional figure title (the `all` sheet's header)
+  std::string title;  // optional: the `all` sheet's header, or the `cycles` figure's title
 
   bool IsValid(std::string* why) const;
 };

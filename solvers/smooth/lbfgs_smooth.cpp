@@ -126,6 +126,12 @@ BackendResult RunSmoothLbfgs(BackendContext& context, const Eigen::VectorXd& x0)
       problem.Terms(state.best_x, &sq);
       state.best_max = sq.maxCoeff();
     }
+    if (s > 0 && options.exchange_cycle_samples &&
+        problem.AddWorstCyclePoints(state.best_x, std::max(1, problem.setup().cycle_samples / 8)) >
+            0) {
+      problem.Terms(state.best_x, &sq);
+      state.best_max = sq.maxCoeff();
+    }
     problem.Terms(Eigen::Map<const Eigen::VectorXd>(x.data(), x.size()), &sq);
     state.tau = std::max(ratios[s] * sq.maxCoeff(), 1e-14);
     std::ostringstream stage;

@@ -343,7 +343,14 @@ std::mutex& IpoptMutex() {
   return mutex;
 }
 
-Row RunTask(const Task& task, double max_time) {
+struct RunSettings {
+  double max_time = 120.0;
+  std::string models_dir;  // non-empty: every fitted model is saved there
+  bool contact = true;     // evaluate by rollouts (the contact H columns)
+};
+
+Row RunTask(const Task& task, const RunSettings& settings) {
+  const double max_time = settings.max_time;
   Row row(kHeader.size());
   row[0] = task.shape->name;
   row[1] = task.method;
@@ -358,7 +365,9 @@ Row RunTask(const Task& task, double max_time) {
   }
   const Eigen::Matrix2Xd& sketch = task.shape->sketch;
   const double diagonal = BoundingBoxDiagonal(sketch);
-  auto fill_contact = [&](const ContactEvaluation& c) {
+  auto fill_contact = [&](const auto& evaluate) {
+    if (!settings.contact) return;
+    const ContactEvaluation c = evaluate();
     row[11] = std::to_string(c.contact_points);
     if (c.contact_points > 0) {
       row[8] = Number(c.hausdorff_normalised);
@@ -379,8 +388,14 @@ Row RunTask(const Task& task, double max_time) {
       row[7] = Number(cycle.hausdorff_normalised);
       row[9] = Number(cycle.hausdorff);
       row[13] = "3";
-      fill_contact(EvaluateContact(model, sketch));
+      fill_contact([&] { return EvaluateContact(model, sketch); });
       row[12] = Number(std::chrono::duration<double>(Clock::now() - t0).count());
+      if (!settings.models_dir.empty()) {
+        SaveModel(model, (fs::path(settings.models_dir) /
+                          (task.shape->name + "." + task.method + "." + std::to_string(task.seed) +
+                           ".model.json"))
+                             .string());
+      }
     } else if (task.method == kNeuralOde) {
       NeuralOdeOptions options;
       options.seed = static_cast<std::uint64_t>(task.seed);
@@ -403,7 +418,7 @@ Row RunTask(const Task& task, double max_time) {
         row[15] = "the trajectory from the first sketch point diverged";
       }
       row[13] = std::to_string(summary.num_parameters);
-      fill_contact(EvaluateContact(field, NeuralOde::kPeriod, sketch));
+      fill_contact([&] { return EvaluateContact(field, NeuralOde::kPeriod, sketch); });
       row[12] = Number(std::chrono::duration<double>(Clock::now() - t0).count());
     } else {
       FitOptions options;
@@ -432,8 +447,14 @@ Row RunTask(const Task& task, double max_time) {
       row[6] = Number(cycle.hausdorff_normalised);
       row[7] = Number(cycle.hausdorff_normalised);
       row[9] = Number(cycle.hausdorff);
-      fill_contact(EvaluateContact(model, sketch));
+      fill_contact([&] { return EvaluateContact(model, sketch); });
       row[12] = Number(std::chrono::duration<double>(Clock::now() - t0).count());
+      if (!settings.models_dir.empty()) {
+        SaveModel(model, (fs::path(settings.models_dir) /
+                          (task.shape->name + "." + task.method + "." + std::to_string(task.seed) +
+                           ".model.json"))
+                             .string());
+      }
     }
   } catch (const std::exception& e) {
     row[3] = "ERROR";
@@ -463,7 +484,8 @@ struct BenchOptions {
   std::vector<std::string> solvers, shapes;
   int jobs = 1, repeat = 1;
   double max_time = 120.0;
-  bool baselines = false, quiet = false;
+  bool baselines = false, quiet = false, no_contact = false;
+  std::string models_dir;
 };
 
 int RunBench(const BenchOptions& o) {
@@ -481,6 +503,16 @@ int RunBench(const BenchOptions& o) {
   // Fail before hours of work, not after: the output directory must exist and be writable.
   CreateParentDirectory(o.output);
   WriteFileAtomically(o.output, CsvText({}));
+  RunSettings settings;
+  settings.max_time = o.max_time;
+  settings.contact = !o.no_contact;
+  settings.models_dir = o.models_dir;
+  if (!o.models_dir.empty()) {
+    std::error_code error;
+    fs::create_directories(o.models_dir, error);
+    if (error || !fs::is_directory(o.models_dir))
+      throw InputError("--models " + o.models_dir + ": cannot create the directory");
+  }
 
   std::vector<std::string> methods = o.solvers;
   if (o.baselines) {
@@ -505,7 +537,7 @@ int RunBench(const BenchOptions& o) {
   const auto start = Clock::now();
   auto worker = [&]() {
     for (std::size_t i = next++; i < tasks.size(); i = next++) {
-      rows[i] = RunTask(tasks[i], o.max_time);
+      rows[i] = RunTask(tasks[i], settings);
       const int finished = ++done;
       if (o.quiet) continue;
       const Row& r = rows[i];
@@ -559,6 +591,10 @@ Command SetupBench(CLI::App& app) {
                   "i-1 modulo k (1-based i, e.g. a Slurm array's $SLURM_ARRAY_TASK_ID/k)");
   sub->add_option("-o,--output", o->output, "CSV to write (the summary goes next to it as .md)")
       ->required();
+  sub->add_option("--models", o->models_dir,
+                  "Also save every fitted model as DIR/<shape>.<method>.<seed>.model.json");
+  sub->add_flag("--no-contact", o->no_contact,
+                "Skip the rollout (contact) evaluation: contact columns are -1");
   sub->add_flag("-q,--quiet", o->quiet, "No progress output");
   return {sub, [o]() { return RunBench(*o); }};
 }
