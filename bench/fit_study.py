@@ -89,7 +89,7 @@ def first_time_below(log, level):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--build", default="build")
-    ap.add_argument("--out", default="bench/results")
+    ap.add_argument("--out", default="bench/results/fit_study")
     ap.add_argument("--dataset", default="datasets/silhouettes")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", default="accuracy,adam,scale,size,phases")

@@ -11,6 +11,8 @@
 #   REPEAT    [1]       seeds per (shape, method)
 #   MAX_TIME  [120]     seconds per fit
 #   DATASET   [datasets/silhouettes]
+#   CONTACT   [1]       0: skip the rollout (contact H) evaluation (much faster on large runs)
+#   MODELS    []        a directory: also keep every fitted model there
 # Writes OUT_DIR/results.csv, OUT_DIR/results.md and OUT_DIR/machine.md (OUT_DIR defaults to
 # bench/results). For a cluster, run `sddt bench ... --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`
 # per array task and `sddt bench-merge` afterwards (see bench/README.md).
@@ -32,27 +34,10 @@ args=("$DATASET" --solvers "$SOLVERS" --jobs "$JOBS" --repeat "$REPEAT" --max-ti
       -o "$OUT/results.csv")
 [[ -n "${SHAPES:-}" ]] && args+=(--shapes "$SHAPES")
 [[ "${BASELINES:-1}" == 1 ]] && args+=(--baselines)
+[[ "${CONTACT:-1}" == 0 ]] && args+=(--no-contact)
+[[ -n "${MODELS:-}" ]] && args+=(--models "$MODELS")
 
-machine() {
-  echo "# Machine of the committed benchmark run"
-  echo
-  echo "- date (UTC): $(date -u '+%Y-%m-%d %H:%M:%S')"
-  echo "- git commit: $(git -C "$ROOT" rev-parse HEAD 2>/dev/null || echo unknown)"
-  echo "- command: \`sddt bench ${args[*]}\`"
-  echo "- load before the run (uptime): $(uptime)"
-  echo "- OS: $(. /etc/os-release && echo "$PRETTY_NAME"), kernel $(uname -r)"
-  echo "- compiler: $(g++ --version | head -1); build type: $(grep -m1 CMAKE_BUILD_TYPE "$BUILD/CMakeCache.txt" 2>/dev/null | cut -d= -f2)"
-  echo "- BLAS/LAPACK: $(readlink -f /usr/lib/x86_64-linux-gnu/libblas.so.3 2>/dev/null), $(readlink -f /usr/lib/x86_64-linux-gnu/liblapack.so.3 2>/dev/null) (Eigen does its own dense algebra; BLAS is only used by MUMPS inside Ipopt)"
-  echo "- Ipopt $(pkg-config --modversion ipopt 2>/dev/null), NLopt $(pkg-config --modversion nlopt 2>/dev/null), Eigen $(pkg-config --modversion eigen3 2>/dev/null)"
-  echo
-  echo '```'
-  echo '$ lscpu'
-  lscpu
-  echo
-  echo '$ free -h'
-  free -h
-  echo '```'
-}
+machine() { "$ROOT/bench/machine.sh" "$BUILD" "sddt bench ${args[*]}"; }
 machine > "$OUT/machine.md.tmp"
 start=$(date +%s)
 "$SDDT" bench "${args[@]}"

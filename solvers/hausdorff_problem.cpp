@@ -230,10 +230,11 @@ Eigen::Matrix2Xd HausdorffProblem::LearnedCycle(const Eigen::VectorXd& x, int n)
 }
 
 HausdorffResult HausdorffProblem::ExactHausdorff(const Eigen::VectorXd& x) const {
-  // Normalised units: the sketch's mean radius is 1, so 1e-6 is far below any accuracy of interest.
+  // Normalised units (the sketch's mean radius is 1): the value is exact to about 1e-5, a few
+  // millionths of the bounding-box diagonal, far below any accuracy of interest.
   SetTheta(x);
-  const Eigen::Matrix2Xd cycle = SampleImageOfCircle(inn_, Eigen::Vector2d::Zero(), 1.0, 1e-6);
-  return HausdorffPolylines(setup_.sketch_polyline, cycle, 1e-7);
+  const Eigen::Matrix2Xd cycle = SampleImageOfCircle(inn_, Eigen::Vector2d::Zero(), 1.0, 1e-5);
+  return HausdorffPolylines(setup_.sketch_polyline, cycle, 1e-6);
 }
 
 }  // namespace sddt::solvers

@@ -441,11 +441,19 @@ struct Scene2 {
   }
 };
 
+// Without a legend (small tiles), the Hausdorff distance goes into the title.
 void DrawCycles(const Scene2& s, cv::Mat& image, const cv::Rect& cell,
-                std::vector<PlotPanel>* out, const std::string& title = "Cycles on the surface") {
+                std::vector<PlotPanel>* out, const std::string& title = "Cycles on the surface",
+                bool with_legend = true) {
   Bounds bounds = s.CycleBounds();
   bounds.Add(s.base_cycle);
-  Axes ax(image, cell, title, SurfaceView(), bounds, "a", "b");
+  std::string heading = title;
+  if (!with_legend && s.evaluation) {
+    char text[64];
+    std::snprintf(text, sizeof text, "  H %.2f%%", 100.0 * s.evaluation->hausdorff_normalised);
+    heading += text;
+  }
+  Axes ax(image, cell, heading, SurfaceView(), bounds, "a", "b");
   const int w = ax.line();
   std::vector<LegendEntry> legend = {{"base cycle", kBlue, w}};
   ax.Curve(s.base_cycle, true, kBlue, w);
@@ -471,7 +479,7 @@ void DrawCycles(const Scene2& s, cv::Mat& image, const cv::Rect& cell,
     keep_clear.resize(2, 2);
     keep_clear << e.witness_sketch, e.witness_cycle;
   }
-  ax.Legend(legend, keep_clear);
+  if (with_legend) ax.Legend(legend, keep_clear);
   out->push_back(ax.panel());
 }
 
@@ -782,11 +790,8 @@ Plot RenderPlot(const Model& model, const Eigen::Matrix2Xd& sketch, const PlotOp
   switch (options.kind) {
     case PlotKind::kCycles:
       // A single cycles figure takes the title in place of the generic one (e.g. a shape name).
-      if (options.title.empty()) {
-        DrawCycles(s, image, whole, &plot.panels);
-      } else {
-        DrawCycles(s, image, whole, &plot.panels, options.title);
-      }
+      DrawCycles(s, image, whole, &plot.panels,
+                 options.title.empty() ? "Cycles on the surface" : options.title, options.legend);
       break;
     case PlotKind::kField:
       DrawField(s, options, image, whole, &plot.panels);

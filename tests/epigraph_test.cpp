@@ -207,6 +207,39 @@ TEST(EpigraphPhases, RefreshNeverRaisesATermAndFixesWrongPhases) {
   EXPECT_LT(after.head(64).maxCoeff(), 0.5 * before.head(64).maxCoeff());
 }
 
+// The exchange step finds what the fixed cycle samples miss: with 12 samples of a strongly bent
+// cycle, the added points lie farther from the sketch than every sample did, the largest cycle
+// term approaches the exact directed distance, and the extra samples stop at m.
+TEST(HausdorffProblemExchange, AddsTheWorstUnseenCyclePointsUpToACap) {
+  const InnArchitecture architecture = SmallArchitecture();
+  const int m = 12;
+  HausdorffProblem problem(MakeSetup(TestEllipse(), 64, m), architecture);
+  CouplingInn inn(architecture, 1);
+  inn.Initialize(3, 0.4);
+  const Eigen::VectorXd x = problem.InitialVariables(inn.parameters());
+  const int n = problem.num_sketch_terms();
+  Eigen::VectorXd before;
+  problem.Terms(x, &before);
+  const double seen = std::sqrt(before.tail(m).maxCoeff());  // terms are squared distances
+  const double exact = problem.ExactHausdorff(x).b_to_a;  // cycle -> sketch, normalised
+  ASSERT_GT(exact, seen * (1.0 + 1e-3)) << "the test needs a cycle the samples under-estimate";
+
+  const int added = problem.AddWorstCyclePoints(x, 4);
+  ASSERT_GT(added, 0);
+  EXPECT_LE(added, 4);
+  EXPECT_EQ(problem.num_cycle_terms(), m + added);
+  Eigen::VectorXd after;
+  problem.Terms(x, &after);
+  ASSERT_EQ(after.size(), n + m + added);
+  EXPECT_EQ(after.head(n + m), before);  // the old terms are untouched
+  for (int i = 0; i < added; ++i) EXPECT_GT(std::sqrt(after[n + m + i]), seen);
+  EXPECT_NEAR(std::sqrt(after.tail(added).maxCoeff()), exact, 1e-3 * exact);
+
+  while (problem.AddWorstCyclePoints(x, 4) > 0) {
+  }
+  EXPECT_LE(problem.num_cycle_terms(), 2 * m);
+}
+
 TEST(EpigraphStatus, IpoptStatusMapping) {
   EXPECT_EQ(IpoptStatusName(0), "Solve_Succeeded");
   EXPECT_EQ(IpoptTermination(0), FitTermination::kConvergence);     // Solve_Succeeded

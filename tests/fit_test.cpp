@@ -62,7 +62,7 @@ TEST_P(FitBackends, ReachSmallHausdorffDistances) {
     EXPECT_LT(summary.hausdorff_normalised, c.target) << name << ": " << summary.FullReport();
     // The summary's value is the independent evaluation's.
     const CycleEvaluation e = EvaluateCycle(model, sketch);
-    EXPECT_NEAR(e.hausdorff, summary.hausdorff, 1e-3 * e.bbox_diagonal) << name;
+    EXPECT_NEAR(e.hausdorff, summary.hausdorff, 2e-5 * e.bbox_diagonal) << name;
     EXPECT_GT(summary.iterations, 0);
     EXPECT_FALSE(summary.log.empty());
   }
@@ -199,9 +199,10 @@ TEST(Fit, CoarseToFineStartFitsAsWellAsThePlainOne) {
     const Model model = Fit(sketch, o, &summary);
     ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
     EXPECT_LT(summary.hausdorff_normalised, 0.02) << (coarse ? "coarse" : "plain");
-    // Both are exact to 1e-6 of the diagonal.
+    // The summary's value is exact to about 1e-5 of the sketch's mean radius, the evaluation's to
+    // 1e-6 of the diagonal.
     EXPECT_NEAR(EvaluateCycle(model, sketch).hausdorff, summary.hausdorff,
-                2e-6 * BoundingBoxDiagonal(sketch));
+                2e-5 * BoundingBoxDiagonal(sketch));
   }
 }
 

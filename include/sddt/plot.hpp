@@ -54,6 +54,7 @@ struct PlotOptions {
   double trajectory_periods = 3.0;  // their duration in periods of the cycle
   std::uint64_t seed = 0;           // of the rollout starts
   std::string title;  // optional: the `all` sheet's header, or the `cycles` figure's title
+  bool legend = true;  // cycles figure: false drops the legend and puts H in the title
 
   bool IsValid(std::string* why) const;
 };

@@ -101,41 +101,42 @@ BackendResult RunSmoothLbfgs(BackendContext& context, const Eigen::VectorXd& x0)
   nlopt::result status = nlopt::SUCCESS;
   std::string status_word = "SUCCESS";
   const std::vector<double>& blur = options.coarse_to_fine;
+  // After the terms change (new targets, phases or cycle samples), the best point is the one the
+  // last stage ended on, judged afresh.
+  auto restart_here = [&]() {
+    state.best_x = Eigen::Map<const Eigen::VectorXd>(x.data(), x.size());
+    problem.Terms(state.best_x, &sq);
+    state.best_max = sq.maxCoeff();
+  };
   for (std::size_t s = 0; s < ratios.size() && !context.TimeUp(); ++s) {
     const double sigma = s < blur.size() ? blur[s] : 0.0;
     const double previous_sigma = s > 0 && s - 1 < blur.size() ? blur[s - 1] : 0.0;
-    if (sigma > 0.0 || previous_sigma > 0.0) {
-      if (sigma > 0.0) {
-        Eigen::Matrix2Xd samples, dense;
-        BlurredSketch(problem.setup().sketch_polyline, problem.num_sketch_terms(), sigma, &samples,
-                      &dense);
-        problem.SetTargets(samples, dense);
-      } else {
-        problem.SetTargets(problem.setup().sketch_samples, problem.setup().sketch_polyline);
-      }
-      // The targets changed: the best point is judged afresh from where the last stage ended.
-      state.best_x = Eigen::Map<const Eigen::VectorXd>(x.data(), x.size());
-      problem.Terms(state.best_x, &sq);
-      state.best_max = sq.maxCoeff();
+    if (sigma > 0.0) {
+      Eigen::Matrix2Xd samples, dense;
+      BlurredSketch(problem.setup().sketch_polyline, problem.num_sketch_terms(), sigma, &samples,
+                    &dense);
+      problem.SetTargets(samples, dense);
+    } else if (previous_sigma > 0.0) {
+      problem.SetTargets(problem.setup().sketch_samples, problem.setup().sketch_polyline);
     }
+    bool changed = sigma > 0.0 || previous_sigma > 0.0;
     if (s > 0 && problem.num_phases() == 0) {
       // Without phase variables the phases are re-assigned between stages (outer iterations) to
-      // the nearest points of the current cycle; the best point is then judged afresh.
-      state.best_x = Eigen::Map<const Eigen::VectorXd>(x.data(), x.size());
-      problem.ReassignPhases(state.best_x);
-      problem.Terms(state.best_x, &sq);
-      state.best_max = sq.maxCoeff();
+      // the nearest points of the current cycle.
+      problem.ReassignPhases(Eigen::Map<const Eigen::VectorXd>(x.data(), x.size()));
+      changed = true;
     }
-    if (s > 0 && options.exchange_cycle_samples &&
-        problem.AddWorstCyclePoints(state.best_x, std::max(1, problem.setup().cycle_samples / 8)) >
-            0) {
-      problem.Terms(state.best_x, &sq);
-      state.best_max = sq.maxCoeff();
+    if (s > 0 && options.exchange_cycle_samples) {
+      const int most = std::max(1, problem.setup().cycle_samples / 8);
+      changed |= problem.AddWorstCyclePoints(
+                     Eigen::Map<const Eigen::VectorXd>(x.data(), x.size()), most) > 0;
     }
+    if (changed) restart_here();
     problem.Terms(Eigen::Map<const Eigen::VectorXd>(x.data(), x.size()), &sq);
     state.tau = std::max(ratios[s] * sq.maxCoeff(), 1e-14);
     std::ostringstream stage;
     stage << "smooth tau=" << ratios[s] << "*max";
+    if (sigma > 0.0) stage << " blur " << 100.0 * sigma << "%";
     state.stage = stage.str();
     nlopt::opt opt(nlopt::LD_LBFGS, static_cast<unsigned>(x.size()));
     opt.set_min_objective(Objective, &state);

@@ -1,6 +1,7 @@
 // sddt gallery MODEL SKETCH [MODEL SKETCH ...] -o OUT.png [--columns C] [--tile PX]: the cycles
-// figure of each (model, sketch) pair, titled by the model's file name, tiled into one image (a
-// dataset's fits at a glance; the README's dataset figure is one).
+// figure of each (model, sketch) pair (base cycle blue, sketch green, learned cycle red, the
+// Hausdorff witnesses black), titled by the model's file name and its H as a percentage of the
+// bounding-box diagonal, tiled into one image: a dataset's fits at a glance.
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
@@ -48,6 +49,7 @@ Command SetupGallery(CLI::App& app) {
               const AdmissibilityReport report = CheckAdmissibility(input.points);
               PlotOptions options;
               options.width = options.height = o->tile;
+              options.legend = false;
               options.title = std::filesystem::path(model_path).stem().string();
               // "whale.model" -> "whale"
               if (const auto dot = options.title.find('.'); dot != std::string::npos)
