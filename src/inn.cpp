@@ -361,9 +361,21 @@ void CouplingInn::ForwardChunk(Eigen::Ref<Eigen::Matrix2Xd> v, Jacobians2* J_x_y
 
 Eigen::Matrix2Xd CouplingInn::Inverse(const Eigen::Ref<const Eigen::Matrix2Xd>& x,
                                       Jacobians2* J_x_y_at_y) const {
-  const InnArchitecture& a = architecture_;
   const Eigen::Index m = x.cols();
   Eigen::Matrix2Xd v = x;
+  if (J_x_y_at_y) J_x_y_at_y->resize(4, m);
+  Jacobians2 J_chunk;
+  for (Eigen::Index first = 0; first < m; first += kChunkColumns) {
+    const Eigen::Index count = std::min(kChunkColumns, m - first);
+    InverseChunk(v.middleCols(first, count), J_x_y_at_y ? &J_chunk : nullptr);
+    if (J_x_y_at_y) J_x_y_at_y->middleCols(first, count) = J_chunk;
+  }
+  return v;
+}
+
+void CouplingInn::InverseChunk(Eigen::Ref<Eigen::Matrix2Xd> v, Jacobians2* J_x_y_at_y) const {
+  const InnArchitecture& a = architecture_;
+  const Eigen::Index m = v.cols();
   // M accumulates the forward Jacobian from the output end: M <- M * A_step.
   Jacobians2* M = J_x_y_at_y;
   if (M) SetIdentity(M, m);
@@ -398,7 +410,6 @@ Eigen::Matrix2Xd CouplingInn::Inverse(const Eigen::Ref<const Eigen::Matrix2Xd>& 
       }
     }
   }
-  return v;
 }
 
 void CouplingInn::Backward(const InnTape& tape, const Eigen::Ref<const Eigen::Matrix2Xd>& g,

@@ -15,6 +15,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "sddt/admissibility.hpp"
 #include "sddt/base_system.hpp"
 #include "sddt/error.hpp"
 #include "sddt/fit.hpp"
@@ -435,6 +436,44 @@ TEST_F(PlotFiles, PngRoundTripIsExact) {
   EXPECT_EQ(back.bgr, plot.image.bgr);
   EXPECT_THROW(ReadImage(Path("missing.png")), InputError);
   EXPECT_THROW(WriteImage(plot.image, Path("no/such/dir/a.png")), InputError);
+}
+
+// The gallery tiles each pair's cycles figure in reading order: tile i is, pixel for pixel, the
+// legend-free cycles plot of pair i titled by the model's name.
+TEST_F(PlotFiles, GalleryTilesTheCyclesFigures) {
+  SaveModel(PerturbedModel(), Path("wobbly.model.json"));
+  SaveModel(Model::Identity(1.0, Eigen::Vector2d::Zero(), PerturbedModel().architecture),
+            Path("round.model.json"));
+  WriteSketchCsv(TargetEllipse(), Path("sketch.csv"));
+  ASSERT_EQ(Run("gallery " + Path("wobbly.model.json") + " " + Path("sketch.csv") + " " +
+                Path("round.model.json") + " " + Path("sketch.csv") + " " +
+                Path("wobbly.model.json") + " " + Path("sketch.csv") +
+                " --columns 2 --tile 240 -o " + Path("g.png")),
+            0)
+      << Err();
+  const Image g = ReadImage(Path("g.png"));
+  ASSERT_EQ(g.width, 480);
+  ASSERT_EQ(g.height, 480);
+  PlotOptions options;
+  options.width = options.height = 240;
+  options.legend = false;
+  options.title = "round";
+  // The sketch as the gallery sees it: read back from the file and cleaned like fit and eval do.
+  const Eigen::Matrix2Xd sketch = CheckAdmissibility(ReadSketch(Path("sketch.csv")).points).cleaned;
+  const Plot second = RenderPlot(LoadModel(Path("round.model.json")), sketch, options);
+  int differing = 0;
+  for (int y = 0; y < 240; ++y) {
+    for (int x = 0; x < 240; ++x) differing += (g.Rgb(240 + x, y) != second.image.Rgb(x, y));
+  }
+  EXPECT_EQ(differing, 0);
+  // The fourth tile is empty (white).
+  EXPECT_EQ(g.Rgb(240 + 120, 240 + 120), Eigen::Vector3i(255, 255, 255));
+  EXPECT_EQ(Run("gallery " + Path("round.model.json") + " -o " + Path("x.png")), 2);
+  EXPECT_NE(Err().find("pairs"), std::string::npos) << Err();
+  EXPECT_EQ(Run("gallery " + Path("missing.json") + " " + Path("sketch.csv") + " -o " +
+                Path("x.png")),
+            1);
+  EXPECT_FALSE(fs::exists(Path("x.png")));
 }
 
 TEST_F(PlotFiles, CliPlotOverlayAndSketchErrors) {

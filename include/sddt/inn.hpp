@@ -125,6 +125,7 @@ class CouplingInn {
                     InnTape::Chunk* tape) const;
   void BackwardChunk(const InnTape::Chunk& tape, Eigen::Ref<Eigen::Matrix2Xd> G,
                      Eigen::VectorXd* grad_theta, Eigen::MatrixXd* per_point) const;
+  void InverseChunk(Eigen::Ref<Eigen::Matrix2Xd> v, Jacobians2* J_x_y_at_y) const;
   // Subnet q on the conditioning values u: fills rec (features, layers, s, exp_s), the shift t and,
   // when want_du, the derivatives of s and t with respect to u.
   void EvaluateSubnet(int q, const Eigen::Ref<const Eigen::RowVectorXd>& u, bool want_du,
