@@ -375,6 +375,13 @@ Row RunTask(const Task& task, const RunSettings& settings) {
     }
     if (!c.message.empty()) row[15] += (row[15].empty() ? "" : "; ") + c.message;
   };
+  // With --models: DIR/<shape>.<method>.<seed>.model.json.
+  auto keep_model = [&](const Model& model) {
+    if (settings.models_dir.empty()) return;
+    SaveModel(model, (fs::path(settings.models_dir) / (task.shape->name + "." + task.method + "." +
+                                                       std::to_string(task.seed) + ".model.json"))
+                         .string());
+  };
   try {
     if (task.method == kBaseSystem) {
       const BaseCircleResult circle = FitBaseCircle(sketch);
@@ -390,12 +397,7 @@ Row RunTask(const Task& task, const RunSettings& settings) {
       row[13] = "3";
       fill_contact([&] { return EvaluateContact(model, sketch); });
       row[12] = Number(std::chrono::duration<double>(Clock::now() - t0).count());
-      if (!settings.models_dir.empty()) {
-        SaveModel(model, (fs::path(settings.models_dir) /
-                          (task.shape->name + "." + task.method + "." + std::to_string(task.seed) +
-                           ".model.json"))
-                             .string());
-      }
+      keep_model(model);
     } else if (task.method == kNeuralOde) {
       NeuralOdeOptions options;
       options.seed = static_cast<std::uint64_t>(task.seed);
@@ -449,12 +451,7 @@ Row RunTask(const Task& task, const RunSettings& settings) {
       row[9] = Number(cycle.hausdorff);
       fill_contact([&] { return EvaluateContact(model, sketch); });
       row[12] = Number(std::chrono::duration<double>(Clock::now() - t0).count());
-      if (!settings.models_dir.empty()) {
-        SaveModel(model, (fs::path(settings.models_dir) /
-                          (task.shape->name + "." + task.method + "." + std::to_string(task.seed) +
-                           ".model.json"))
-                             .string());
-      }
+      keep_model(model);
     }
   } catch (const std::exception& e) {
     row[3] = "ERROR";
