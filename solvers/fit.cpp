@@ -228,10 +228,7 @@ FitSize ChooseFitSize(const Eigen::Matrix2Xd& polyline, const FitOptions& option
   }
   FitSize sizing;
   const Eigen::Matrix2Xd coarse = ResampleByArcLength(polyline, 1024);
-  double perimeter = 0.0;
-  for (Eigen::Index k = 0; k < coarse.cols(); ++k) {
-    perimeter += (coarse.col((k + 1) % coarse.cols()) - coarse.col(k)).norm();
-  }
+  const double perimeter = Perimeter(coarse);
   const double diagonal = BoundingBoxDiagonal(polyline);
   sizing.complexity = diagonal > 0.0 ? perimeter / diagonal : 0.0;
   const double rho = sizing.complexity;
