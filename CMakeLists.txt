@@ -12,11 +12,15 @@ endif()
 
 option(SDDT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SDDT_BUILD_BENCHMARKS "Build the Google Benchmark kernels" ON)
+option(SDDT_WITH_IPOPT "Build the Ipopt epigraph backend (sddt::fit_ipopt)" ON)
+option(SDDT_WITH_NLOPT "Build the NLopt backends: the epigraph methods and the smooth surrogate" ON)
+option(SDDT_WITH_GUI "Build the interactive sketch window (OpenCV highgui)" ON)
 option(SDDT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SDDT_WERROR "Treat warnings in sddt's own code as errors" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SddtDependencies)
+include(SddtTargets)
 
 set(SDDT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 if(SDDT_WERROR)
@@ -27,52 +31,46 @@ if(SDDT_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# One library: the core model (src/), geometry (geometry/, the only place CGAL is included) and
-# the solver backends (solvers/, one folder each).
-file(GLOB SDDT_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
-file(GLOB SDDT_GEOMETRY_SOURCES CONFIGURE_DEPENDS geometry/*.cpp)
-file(GLOB_RECURSE SDDT_SOLVER_SOURCES CONFIGURE_DEPENDS solvers/*.cpp)
-add_library(sddt SHARED ${SDDT_CORE_SOURCES} ${SDDT_GEOMETRY_SOURCES} ${SDDT_SOLVER_SOURCES})
+# One build target per room; each sees only the public headers of the targets it links, so a
+# layering violation fails to build (README.md, "Architecture"):
+#   sddt::core      src/core/    include/core/sddt/      Eigen, Boost.Odeint, nlohmann-json
+#   sddt::geometry  geometry/    include/geometry/sddt/  core + CGAL, OpenCV (no highgui)
+#   sddt::fit       solvers/     include/fit/sddt/       geometry + one static target per backend
+#   sddt::viz       src/viz/     include/viz/sddt/       fit + OpenCV imgcodecs (highgui: GUI)
+#   sddt            src/cli/     the command-line program
+#   sddt-bench      bench/harness/  the experiment harness behind `sddt bench`
+add_subdirectory(src/core)
+add_subdirectory(geometry)
+add_subdirectory(solvers)
+add_subdirectory(src/viz)
+add_subdirectory(src/cli)
+
+# The umbrella target for existing consumers: every library.
+add_library(sddt INTERFACE)
 add_library(sddt::sddt ALIAS sddt)
-set_target_properties(sddt PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-target_include_directories(sddt
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/geometry
-          ${CMAKE_CURRENT_SOURCE_DIR}/solvers)
-target_compile_options(sddt PRIVATE ${SDDT_WARNINGS})
-target_link_libraries(sddt
-  PUBLIC Eigen3::Eigen
-  PRIVATE CGAL::CGAL Boost::boost NLopt::nlopt PkgConfig::IPOPT nlohmann_json::nlohmann_json
-          ${OpenCV_LIBS})
-target_include_directories(sddt SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(sddt INTERFACE sddt_core sddt_geometry sddt_fit sddt_viz)
 
-# The command-line program.
-file(GLOB SDDT_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
-add_executable(sddt_cli ${SDDT_CLI_SOURCES})
-set_target_properties(sddt_cli PROPERTIES OUTPUT_NAME sddt)
-target_include_directories(sddt_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_compile_options(sddt_cli PRIVATE ${SDDT_WARNINGS})
-target_link_libraries(sddt_cli PRIVATE sddt CLI11::CLI11 nlohmann_json::nlohmann_json)
-
+add_subdirectory(bench)  # the harness always (`sddt bench` runs it); the kernels when enabled
 if(SDDT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
-endif()
-if(SDDT_BUILD_BENCHMARKS)
-  add_subdirectory(bench)
 endif()
 if(SDDT_FUZZ)  # libFuzzer targets, clang only: tests/fuzz/README.md
   add_subdirectory(tests/fuzz)
 endif()
 
-# Install rules and an exported package: find_package(sddt) then link sddt::sddt.
+# Install rules and an exported package: find_package(sddt) then link sddt::core (a controller),
+# sddt::geometry, sddt::fit, sddt::viz or the umbrella sddt::sddt. The headers of every room
+# install into one include/sddt/.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS sddt EXPORT sddtTargets
+install(TARGETS sddt_core sddt_geometry sddt_fit sddt_viz sddt EXPORT sddtTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS sddt_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY include/sddt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS sddt_cli sddt_bench_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(room core geometry fit viz)
+  install(DIRECTORY include/${room}/sddt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endforeach()
 install(EXPORT sddtTargets NAMESPACE sddt:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sddt)
 configure_package_config_file(cmake/sddtConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/sddtConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sddt)

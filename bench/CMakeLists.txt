@@ -1,3 +1,17 @@
+# The experiment harness `sddt-bench` (always built: `sddt bench` runs it) and, when Google
+# Benchmark is present and SDDT_BUILD_BENCHMARKS is on, the kernel benchmarks *_bench.cpp.
+file(GLOB SDDT_HARNESS_SOURCES CONFIGURE_DEPENDS harness/*.cpp)
+add_executable(sddt_bench_cli ${SDDT_HARNESS_SOURCES})
+set_target_properties(sddt_bench_cli PROPERTIES OUTPUT_NAME sddt-bench
+                      RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_compile_options(sddt_bench_cli PRIVATE ${SDDT_WARNINGS})
+target_link_libraries(sddt_bench_cli PRIVATE sddt_cli_framework sddt_fit sddt_geometry sddt_core
+                      nlohmann_json::nlohmann_json)
+add_dependencies(sddt_cli sddt_bench_cli)
+
+if(NOT SDDT_BUILD_BENCHMARKS)
+  return()
+endif()
 find_package(benchmark QUIET)
 if(NOT benchmark_FOUND)
   message(WARNING "sddt: Google Benchmark not found (Debian package 'libbenchmark-dev'); "
@@ -9,7 +23,6 @@ foreach(src ${SDDT_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_compile_options(${name} PRIVATE ${SDDT_WARNINGS})
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/geometry
-                             ${PROJECT_SOURCE_DIR}/solvers)
-  target_link_libraries(${name} PRIVATE sddt benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE sddt_fit_internal sddt_fit sddt_geometry sddt_core
+                        benchmark::benchmark)
 endforeach()

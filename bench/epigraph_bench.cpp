@@ -21,6 +21,7 @@
 #include "hausdorff_problem.hpp"
 #include "ipopt/ipopt_backend.hpp"
 #include "nlopt/nlopt_backend.hpp"
+#include "sddt/constants.hpp"
 #include "sddt/fit.hpp"
 #include "sddt/inn.hpp"
 #include "sddt/polyline_distance.hpp"
@@ -31,7 +32,6 @@ namespace {
 using namespace sddt;
 using namespace sddt::solvers;
 
-constexpr double kTwoPi = 6.28318530717958647692;
 
 Eigen::Matrix2Xd Ellipse(int n) {
   Eigen::Matrix2Xd p(2, n);

@@ -26,6 +26,7 @@
 #include <boost/iterator/counting_iterator.hpp>
 #include <nlohmann/json.hpp>
 
+#include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 #include "sddt/sketch.hpp"
 
@@ -34,7 +35,6 @@ namespace {
 
 using Epick = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Epeck = CGAL::Exact_predicates_exact_constructions_kernel;
-constexpr double kPi = 3.14159265358979323846;
 constexpr size_t kMaxReportedCrossings = 100;
 // A scribble can cross itself O(n^2) times; past this many locations the search stops
 // constructing intersections and the count becomes a lower bound.

@@ -1,7 +1,5 @@
 // Sketch readers (CSV, JSON) and the CSV writer. Every error names file:line.
-#include <unistd.h>
 
-#include <sys/stat.h>
 
 #include <algorithm>
 #include <cctype>
@@ -19,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sddt/atomic_file.hpp"
 #include "sddt/error.hpp"
 #include "sddt/sketch.hpp"
 
@@ -415,27 +414,13 @@ void WriteSketchCsv(const Eigen::Matrix2Xd& points, const std::string& path) {
       throw InputError(path + ": refusing to write point " + std::to_string(i) + ": not finite");
     }
   }
-  std::string tmp = path + ".tmpXXXXXX";
-  const int fd = ::mkstemp(tmp.data());
-  if (fd < 0) throw InputError(path + ": cannot create temporary file: " + std::strerror(errno));
-  ::fchmod(fd, 0644);  // mkstemp creates 0600; a sketch is not a secret
-  FILE* f = ::fdopen(fd, "w");
-  if (f == nullptr) {
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw InputError(path + ": cannot write: " + std::strerror(errno));
+  std::string text = "x,y\n";
+  char row[64];
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    std::snprintf(row, sizeof row, "%.17g,%.17g\n", points(0, i), points(1, i));
+    text += row;
   }
-  bool ok = std::fputs("x,y\n", f) >= 0;
-  for (Eigen::Index i = 0; ok && i < points.cols(); ++i) {
-    ok = std::fprintf(f, "%.17g,%.17g\n", points(0, i), points(1, i)) > 0;
-  }
-  ok = (std::fflush(f) == 0) && ok;
-  ok = (std::fclose(f) == 0) && ok;
-  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    throw InputError(path + ": cannot write sketch: " + why);
-  }
+  WriteFileAtomically(path, text);
 }
 
 }  // namespace sddt

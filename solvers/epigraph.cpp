@@ -7,12 +7,12 @@
 #include <sstream>
 #include <utility>
 
+#include "sddt/constants.hpp"
 #include "sddt/polyline_distance.hpp"
 
 namespace sddt::solvers {
 namespace {
 
-constexpr double kTwoPi = 6.28318530717958647692;
 
 // Merit of a full point: max over all terms + alpha reg (the problem's true objective).
 double Evaluate(const HausdorffProblem& problem, const Eigen::VectorXd& x, Eigen::VectorXd* terms,

@@ -12,6 +12,7 @@
 #include "backend.hpp"
 #include "hausdorff_problem.hpp"
 #include "sddt/admissibility.hpp"
+#include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 #include "sddt/polyline_distance.hpp"
 #include "sddt/sketch.hpp"
@@ -19,7 +20,6 @@
 namespace sddt {
 namespace {
 
-constexpr double kTwoPi = 6.28318530717958647692;
 
 const std::vector<std::string>& SolverNames() {
   static const std::vector<std::string> names = {"default",      "ipopt",       "nlopt-mma",

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 
 namespace sddt::solvers {
 namespace {
 
-constexpr double kTwoPi = 6.28318530717958647692;
 
 Eigen::Vector2d Circle(double phi) { return {std::cos(phi), std::sin(phi)}; }
 

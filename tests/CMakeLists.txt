@@ -2,16 +2,15 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB SDDT_TEST_SOURCES CONFIGURE_DEPENDS *_test.cpp testing/*.cpp)
 add_executable(sddt_tests ${SDDT_TEST_SOURCES})
-target_include_directories(sddt_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src
-                           ${PROJECT_SOURCE_DIR}/geometry ${PROJECT_SOURCE_DIR}/solvers)
+target_include_directories(sddt_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(sddt_tests PRIVATE ${SDDT_WARNINGS})
 target_compile_definitions(sddt_tests PRIVATE
   SDDT_CLI_PATH="$<TARGET_FILE:sddt_cli>"
   SDDT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(sddt_tests PRIVATE sddt GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json
+target_link_libraries(sddt_tests PRIVATE sddt sddt_fit_internal GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json
                       ${OpenCV_LIBS})
 target_include_directories(sddt_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-add_dependencies(sddt_tests sddt_cli)
+add_dependencies(sddt_tests sddt_cli sddt_bench_cli)
 gtest_discover_tests(sddt_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
 # The interactive sketch window driven under Xvfb with xdotool (skipped when they are missing).

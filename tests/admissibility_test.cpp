@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sddt/admissibility.hpp"
+#include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 #include "sddt/sketch.hpp"
 #include "testing/cli.hpp"
@@ -20,7 +21,6 @@
 namespace sddt {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 bool HasText(const std::vector<std::string>& list, const std::string& text) {
   for (const auto& s : list) {

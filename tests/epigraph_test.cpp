@@ -14,6 +14,7 @@
 #include "hausdorff_problem.hpp"
 #include "ipopt/ipopt_backend.hpp"
 #include "nlopt/nlopt_backend.hpp"
+#include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 #include "sddt/fit.hpp"
 #include "sddt/inn.hpp"
@@ -23,7 +24,6 @@
 namespace sddt::solvers {
 namespace {
 
-constexpr double kTwoPi = 6.28318530717958647692;
 
 InnArchitecture SmallArchitecture(int blocks = 3, int width = 8) {
   InnArchitecture a;

@@ -23,13 +23,13 @@
 #include <opencv2/core.hpp>
 
 #include "sddt/camera.hpp"
+#include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 #include "sddt/sketch.hpp"
 
 namespace sddt {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 PinholeCamera TestCamera(bool distorted) {
   PinholeCamera camera;

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 #include "sddt/sketch.hpp"
 #include "testing/shapes.hpp"
@@ -16,7 +17,6 @@
 namespace sddt {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 Sketch Csv(const std::string& text) {
   std::istringstream in(text);

@@ -5,11 +5,11 @@
 #include <limits>
 
 #include "backend.hpp"
+#include "sddt/constants.hpp"
 
 namespace sddt::solvers {
 namespace {
 
-constexpr double kTwoPi = 6.28318530717958647692;
 
 struct DiscreteHausdorff {
   double value = 0.0;

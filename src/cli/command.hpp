@@ -1,6 +1,6 @@
 #pragma once
-// Subcommand registry of the `sddt` program: each src/cli/<name>.cpp registers itself with
-// SDDT_REGISTER_COMMAND, so subcommands live one per file.
+// Subcommand registry of the `sddt` program (and of `sddt-bench`, the harness in bench/): each
+// file registers its subcommands with SDDT_REGISTER_COMMAND, so subcommands live one per file.
 #include <functional>
 #include <string>
 #include <vector>
@@ -31,6 +31,10 @@ struct CommandEntry {
   CommandSetup setup;
 };
 std::vector<CommandEntry>& Registry();
+
+// Parses the command line against every registered subcommand, runs the chosen one and maps
+// errors onto the exit codes above ("sddt: error: ..." on stderr).
+int RunProgram(int argc, char** argv, const std::string& description, const std::string& version);
 
 struct Registrar {
   Registrar(const char* name, CommandSetup setup) { Registry().push_back({name, std::move(setup)}); }

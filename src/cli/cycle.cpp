@@ -3,8 +3,8 @@
 #include <iostream>
 #include <sstream>
 
-#include "atomic_file.hpp"
-#include "cli/command.hpp"
+#include "sddt/atomic_file.hpp"
+#include "command.hpp"
 #include "sddt/model.hpp"
 #include "sddt/policy.hpp"
 

@@ -3,8 +3,8 @@
 #include <iostream>
 #include <memory>
 
-#include "atomic_file.hpp"
-#include "cli/command.hpp"
+#include "sddt/atomic_file.hpp"
+#include "command.hpp"
 #include "sddt/error.hpp"
 #include "sddt/silhouette.hpp"
 

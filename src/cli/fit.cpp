@@ -12,9 +12,9 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "atomic_file.hpp"
-#include "cli/command.hpp"
-#include "cli/sketch_input.hpp"
+#include "sddt/atomic_file.hpp"
+#include "command.hpp"
+#include "sketch_input.hpp"
 #include "sddt/admissibility.hpp"
 #include "sddt/fit.hpp"
 #include "sddt/sketch.hpp"

@@ -7,8 +7,8 @@
 #include <iostream>
 #include <memory>
 
-#include "cli/command.hpp"
-#include "cli/sketch_input.hpp"
+#include "command.hpp"
+#include "sketch_input.hpp"
 #include "sddt/admissibility.hpp"
 #include "sddt/plot.hpp"
 

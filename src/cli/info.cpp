@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/command.hpp"
+#include "command.hpp"
 #include "sddt/floquet.hpp"
 #include "sddt/model.hpp"
 #include "sddt/policy.hpp"

@@ -1,7 +1,7 @@
 // sddt init --radius R -o MODEL: an identity INN around a circle, i.e. the base system.
 #include <iostream>
 
-#include "cli/command.hpp"
+#include "command.hpp"
 #include "sddt/model.hpp"
 
 namespace sddt::cli {

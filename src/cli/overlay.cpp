@@ -4,7 +4,7 @@
 #include <iostream>
 #include <memory>
 
-#include "cli/command.hpp"
+#include "command.hpp"
 #include "sddt/plot.hpp"
 
 namespace sddt::cli {

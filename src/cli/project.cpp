@@ -7,8 +7,8 @@
 #include <memory>
 #include <optional>
 
-#include "atomic_file.hpp"
-#include "cli/command.hpp"
+#include "sddt/atomic_file.hpp"
+#include "command.hpp"
 #include "sddt/error.hpp"
 #include "sddt/projector.hpp"
 

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "cli/command.hpp"
+#include "command.hpp"
 #include "sddt/camera.hpp"
 #include "sddt/error.hpp"
 #include "sddt/plot.hpp"

@@ -1,4 +1,4 @@
-#include "cli/sketch_input.hpp"
+#include "sketch_input.hpp"
 
 #include <algorithm>
 #include <cctype>

@@ -6,8 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/command.hpp"
-#include "cli/sketch_input.hpp"
+#include "command.hpp"
+#include "sketch_input.hpp"
 #include "sddt/admissibility.hpp"
 #include "sddt/error.hpp"
 

@@ -15,14 +15,13 @@ set(SDDT_FUZZ_READER_SOURCES
 set(SDDT_FUZZ_TARGETS scene camera)
 if(EXISTS ${PROJECT_SOURCE_DIR}/geometry/sketch_io.cpp)
   list(APPEND SDDT_FUZZ_READER_SOURCES ${PROJECT_SOURCE_DIR}/geometry/sketch_io.cpp
-       ${PROJECT_SOURCE_DIR}/src/atomic_file.cpp)
+       ${PROJECT_SOURCE_DIR}/src/core/atomic_file.cpp)
   list(APPEND SDDT_FUZZ_TARGETS sketch)
 endif()
 
 add_library(sddt_fuzz_readers STATIC ${SDDT_FUZZ_READER_SOURCES})
 target_include_directories(sddt_fuzz_readers
-  PUBLIC ${PROJECT_SOURCE_DIR}/include
-  PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/geometry)
+  PUBLIC ${PROJECT_SOURCE_DIR}/include/core ${PROJECT_SOURCE_DIR}/include/geometry)
 target_include_directories(sddt_fuzz_readers SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_options(sddt_fuzz_readers PRIVATE -fsanitize=fuzzer-no-link ${SDDT_FUZZ_FLAGS})
 target_link_libraries(sddt_fuzz_readers

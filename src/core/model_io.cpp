@@ -7,7 +7,7 @@
 #include <Eigen/LU>
 #include <nlohmann/json.hpp>
 
-#include "atomic_file.hpp"
+#include "sddt/atomic_file.hpp"
 #include "sddt/error.hpp"
 #include "sddt/model.hpp"
 

@@ -10,6 +10,7 @@
 
 #include <nlopt.hpp>
 
+#include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 #include "sddt/polyline_distance.hpp"
 #include "sddt/sketch.hpp"
@@ -31,7 +32,7 @@ constexpr int kObjectiveSamples = 1024;
 Eigen::Matrix2Xd CirclePolyline(const Eigen::Vector2d& centre, double radius) {
   Eigen::Matrix2Xd circle(2, kCircleVertices);
   for (int i = 0; i < kCircleVertices; ++i) {
-    const double phi = 2.0 * M_PI * i / kCircleVertices;
+    const double phi = 2.0 * kPi * i / kCircleVertices;
     circle.col(i) = centre + radius * Eigen::Vector2d(std::cos(phi), std::sin(phi));
   }
   return circle;
@@ -101,7 +102,7 @@ BaseCircleResult FitBaseCircle(const Eigen::Matrix2Xd& sketch, const BaseCircleO
       h = std::max(h, r - (a + t * ab - c).norm());
     }
     for (int k = 0; k < kObjectiveSamples; ++k) {
-      const double phi = 2.0 * M_PI * k / kObjectiveSamples;
+      const double phi = 2.0 * kPi * k / kObjectiveSamples;
       samples.col(k) = c + r * Eigen::Vector2d(std::cos(phi), std::sin(phi));
     }
     to_sketch.Query(samples, &distance);

@@ -13,10 +13,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "atomic_file.hpp"
+#include "sddt/atomic_file.hpp"
 #include "plot_internal.hpp"
 #include "sddt/base_system.hpp"
 #include "sddt/camera.hpp"
+#include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 #include "sddt/policy.hpp"
 #include "sddt/rollout.hpp"
@@ -578,7 +579,7 @@ void DrawCircles(const Scene2& s, const PlotOptions& o, cv::Mat& image, const cv
   for (double r : o.circle_radii) {
     Eigen::Matrix2Xd c(2, o.cycle_samples);
     for (int k = 0; k < c.cols(); ++k) {
-      const double phi = 2.0 * M_PI * k / c.cols();
+      const double phi = 2.0 * kPi * k / c.cols();
       c.col(k) = b.centre + r * b.radius * Eigen::Vector2d(std::cos(phi), std::sin(phi));
     }
     images.push_back(FromNormalised(s.model.normalisation, s.policy.inn().Forward(c)));
@@ -627,7 +628,7 @@ void DrawTrajectories(const Scene2& s, const PlotOptions& o, cv::Mat& image, con
   ro.dt = s.policy.Period() / 150.0;
   std::vector<Trajectory> rollouts;
   for (int i = 0; i < o.trajectory_starts; ++i) {
-    const double phi = 2.0 * M_PI * (i + 0.5 * unit(rng)) / o.trajectory_starts;
+    const double phi = 2.0 * kPi * (i + 0.5 * unit(rng)) / o.trajectory_starts;
     const double r = (i % 2 == 0 ? 1.4 + 0.5 * unit(rng) : 0.15 + 0.45 * unit(rng)) * b.radius;
     const double y = (unit(rng) < 0.5 ? -1 : 1) * (0.3 + 0.6 * unit(rng)) * b.radius;
     const Eigen::Vector3d u(b.centre.x() + r * std::cos(phi), y, b.centre.y() + r * std::sin(phi));
@@ -642,7 +643,7 @@ void DrawTrajectories(const Scene2& s, const PlotOptions& o, cv::Mat& image, con
   cycle3.row(1).setZero();
   cycle3.row(2) = s.learned.row(1);
 
-  const double az = 35 * M_PI / 180, el = 25 * M_PI / 180;
+  const double az = 35 * kPi / 180, el = 25 * kPi / 180;
   struct ViewSpec {
     std::string title, h, v;
     View view;

@@ -8,12 +8,12 @@
 #include <limits>
 #include <sstream>
 
+#include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 
 namespace sddt {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // Golden angle: successive blocks condition on directions that never repeat.
 constexpr double kGoldenAngle = 2.39996322972865332;
 

@@ -7,11 +7,11 @@
 #include <cmath>
 #include <sstream>
 
+#include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 
 namespace sddt {
 namespace {
-constexpr double kTwoPi = 6.283185307179586476925286766559;
 
 bool PositiveFinite(double v) { return std::isfinite(v) && v > 0.0; }
 }  // namespace

@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "sddt/model.hpp"  // Normalisation
+#include "sddt/normalisation.hpp"
 
 namespace sddt {
 

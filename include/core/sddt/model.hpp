@@ -12,15 +12,9 @@
 
 #include "sddt/base_system.hpp"
 #include "sddt/inn.hpp"
+#include "sddt/normalisation.hpp"
 
 namespace sddt {
-
-struct Normalisation {
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-  double scale = 1.0;  // > 0
-  Eigen::Vector2d ToNormalised(const Eigen::Vector2d& p) const { return (p - centre) / scale; }
-  Eigen::Vector2d FromNormalised(const Eigen::Vector2d& u) const { return centre + scale * u; }
-};
 
 struct Model {
   static constexpr int kFormatVersion = 1;
