@@ -434,4 +434,29 @@ std::string AdmissibilityReport::ToText() const {
   return out.str();
 }
 
+SurfaceSketch SurfaceSketch::Prepare(const Eigen::Matrix2Xd& points, const Eigen::Isometry3d& X_WS,
+                                     const AdmissibilityOptions& options,
+                                     AdmissibilityReport* report) {
+  AdmissibilityReport local = CheckAdmissibility(points, options);
+  if (report != nullptr) *report = local;
+  if (!local.admissible) {
+    throw InadmissibleSketch("the sketch is not admissible:\n" + local.ToText());
+  }
+  return FromReport(local, X_WS, options);
+}
+
+SurfaceSketch SurfaceSketch::FromReport(const AdmissibilityReport& report,
+                                        const Eigen::Isometry3d& X_WS,
+                                        const AdmissibilityOptions& options) {
+  if (!report.admissible || report.cleaned.cols() < 3) {
+    throw InadmissibleSketch("the sketch is not admissible:\n" + report.ToText());
+  }
+  if (!X_WS.matrix().allFinite()) throw InputError("surface sketch: X_WS is not finite");
+  SurfaceSketch sketch;
+  sketch.points_ = report.cleaned;
+  sketch.X_WS_ = X_WS;
+  sketch.admissibility_ = options;
+  return sketch;
+}
+
 }  // namespace sddt

@@ -1,8 +1,9 @@
-// Readers for camera files (scene JSON, ROS camera_info YAML, OpenCV calibration YAML/XML) and for
-// the scene JSON of `sddt project`. YAML goes through cv::FileStorage (a ROS file is YAML without
-// OpenCV's "%YAML:1.0" header, which is prepended in memory), OpenCV's XML layout through
+// Readers for camera files (the camera object of a scene JSON, ROS camera_info YAML, OpenCV
+// calibration YAML/XML). YAML goes through cv::FileStorage (a ROS file is YAML without OpenCV's
+// "%YAML:1.0" header, which is prepended in memory), OpenCV's XML layout through
 // Boost.PropertyTree (cv::FileStorage's XML parser crashes on some malformed files) and JSON
-// through nlohmann-json.
+// through nlohmann-json. The scene JSON reader (scene_io.cpp) shares the JSON camera object and
+// the field helpers (reader_fields.cpp) through camera_io_internal.hpp.
 // Every error names the file and the field (or the line of a syntax error).
 #include <algorithm>
 #include <cctype>
@@ -10,7 +11,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <regex>
 #include <sstream>
 #include <vector>
@@ -20,12 +20,14 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "camera_io_internal.hpp"
 #include "sddt/camera.hpp"
 #include "sddt/error.hpp"
-#include "sddt/projector.hpp"
 
 namespace sddt {
 namespace {
+
+using nlohmann::json;
 
 // OpenCV calibration files may give the image size as cameraResolution: [width, height].
 void SetSizeFromResolution(const std::vector<double>& wh, const std::string& name,
@@ -40,24 +42,13 @@ void SetSizeFromResolution(const std::vector<double>& wh, const std::string& nam
   camera->height = static_cast<int>(wh[1]);
 }
 
-using nlohmann::json;
-
-constexpr std::uintmax_t kMaxFileBytes = 256u << 20;
-
-std::string ReadWholeFile(const std::string& path) {
-  std::error_code error;
-  if (!std::filesystem::exists(path, error)) throw InputError(path + ": no such file");
-  if (!std::filesystem::is_regular_file(path, error))
-    throw InputError(path + ": not a regular file");
-  const std::uintmax_t size = std::filesystem::file_size(path, error);
-  if (error || size > kMaxFileBytes)
-    throw InputError(path + ": cannot read (too large or unreadable)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open for reading");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": read error");
-  return buffer.str();
+// A matrix node's rows and cols (-1: not given) must agree with the number of its data values.
+void CheckMatrixCount(int rows, int cols, std::size_t count, const std::string& name,
+                      const std::string& data_where) {
+  if (rows > 0 && cols > 0 && static_cast<double>(rows) * cols != static_cast<double>(count)) {
+    throw InputError(name + ": " + data_where + ": expected rows x cols = " + std::to_string(rows) +
+                     "x" + std::to_string(cols) + " numbers, got " + std::to_string(count));
+  }
 }
 
 std::string Lower(std::string s) {
@@ -68,74 +59,6 @@ std::string Lower(std::string s) {
 
 std::string Extension(const std::string& name) {
   return Lower(std::filesystem::path(name).extension().string());
-}
-
-// ---------------------------------------------------------------------------------------------
-// JSON helpers. `where` is the field path used in messages ("camera.K").
-
-json ParseJson(const std::string& text, const std::string& name) {
-  try {
-    return json::parse(text);
-  } catch (const json::exception& e) {
-    // parse_error (syntax, with line and column) or out_of_range (a number like 1e999).
-    std::string message = e.what();
-    // Drop nlohmann's "[json.exception.parse_error.101] " prefix.
-    const auto bracket = message.find("] ");
-    if (message.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {
-      message = message.substr(bracket + 2);
-    }
-    throw InputError(name + ": invalid JSON: " + message);
-  }
-}
-
-double Number(const json& j, const std::string& name, const std::string& where) {
-  if (!j.is_number()) throw InputError(name + ": " + where + ": expected a number");
-  const double value = j.get<double>();
-  if (!std::isfinite(value)) throw InputError(name + ": " + where + ": expected a finite number");
-  return value;
-}
-
-int PositiveInteger(const json& j, const std::string& name, const std::string& where) {
-  if (!j.is_number()) throw InputError(name + ": " + where + ": expected a positive integer");
-  const double value = j.get<double>();
-  if (!(value >= 1 && value <= 1e9) || value != std::floor(value)) {
-    throw InputError(name + ": " + where + ": expected a positive integer");
-  }
-  return static_cast<int>(value);
-}
-
-Eigen::MatrixXd NumberMatrix(const json& j, int rows, int cols, const std::string& name,
-                             const std::string& where) {
-  const std::string expected = name + ": " + where + ": expected a " + std::to_string(rows) + "x" +
-                               std::to_string(cols) + " array of numbers";
-  if (!j.is_array() || static_cast<int>(j.size()) != rows) throw InputError(expected);
-  Eigen::MatrixXd m(rows, cols);
-  for (int r = 0; r < rows; ++r) {
-    const json& row = j[r];
-    if (!row.is_array() || static_cast<int>(row.size()) != cols) throw InputError(expected);
-    for (int c = 0; c < cols; ++c) {
-      if (!row[c].is_number()) throw InputError(expected);
-      m(r, c) =
-          Number(row[c], name, where + "[" + std::to_string(r) + "][" + std::to_string(c) + "]");
-    }
-  }
-  return m;
-}
-
-Eigen::VectorXd NumberVector(const json& j, const std::string& name, const std::string& where) {
-  if (!j.is_array()) throw InputError(name + ": " + where + ": expected an array of numbers");
-  Eigen::VectorXd v(static_cast<Eigen::Index>(j.size()));
-  for (std::size_t i = 0; i < j.size(); ++i) {
-    v(static_cast<Eigen::Index>(i)) = Number(j[i], name, where + "[" + std::to_string(i) + "]");
-  }
-  return v;
-}
-
-Eigen::Vector3d Vector3(const json& j, const std::string& name, const std::string& where) {
-  if (!j.is_array() || j.size() != 3) {
-    throw InputError(name + ": " + where + ": expected an array of 3 numbers");
-  }
-  return NumberVector(j, name, where);
 }
 
 // Distortion [k1, k2, p1, p2(, k3, ...)]: 4 or 5 numbers, more only when the extra ones are 0.
@@ -159,34 +82,9 @@ Eigen::Matrix<double, 5, 1> Distortion(const Eigen::VectorXd& d, const std::stri
   return out;
 }
 
-Eigen::Isometry3d Pose(const Eigen::Matrix4d& T, const std::string& name,
-                       const std::string& where) {
-  const Eigen::RowVector4d last = T.row(3);
-  if ((last - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) {
-    throw InputError(name + ": " + where + ": the last row must be [0, 0, 0, 1]");
-  }
-  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
-  const double orthogonality = (R.transpose() * R - Eigen::Matrix3d::Identity()).norm();
-  if (orthogonality > 1e-6) {
-    std::ostringstream out;
-    out << name << ": " << where
-        << ": the rotation part is not orthonormal (|R^T R - I| = " << orthogonality << ")";
-    throw InputError(out.str());
-  }
-  if (R.determinant() < 0) {
-    throw InputError(name + ": " + where + ": the rotation part is a reflection (det < 0)");
-  }
-  // Snap to the nearest rotation so that rounding in the file does not leak into the maths.
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = svd.matrixU() * svd.matrixV().transpose();
-  X.translation() = T.topRightCorner<3, 1>();
-  return X;
-}
+}  // namespace
 
-Eigen::Isometry3d PoseFromJson(const json& j, const std::string& name, const std::string& where) {
-  return Pose(NumberMatrix(j, 4, 4, name, where), name, where);
-}
+namespace geometry_internal {
 
 void CheckCamera(const PinholeCamera& camera, const std::string& name, const std::string& prefix) {
   std::string why;
@@ -217,6 +115,14 @@ PinholeCamera CameraFromJson(const json& j, const std::string& name, const std::
   CheckCamera(camera, name, prefix);
   return camera;
 }
+
+}  // namespace geometry_internal
+
+namespace {
+
+using geometry_internal::CameraFromJson;
+using geometry_internal::CheckCamera;
+using geometry_internal::ParseJson;
 
 PinholeCamera ReadCameraJson(const std::string& text, const std::string& name, bool* has_pose) {
   const json j = ParseJson(text, name);
@@ -288,12 +194,7 @@ std::vector<double> FsMatrixData(const cv::FileNode& n, const std::string& name,
   } else {
     throw InputError(name + ": " + data_where + ": expected a sequence of numbers");
   }
-  if (*rows > 0 && *cols > 0 &&
-      static_cast<double>(*rows) * *cols != static_cast<double>(values.size())) {
-    throw InputError(name + ": " + data_where +
-                     ": expected rows x cols = " + std::to_string(*rows) + "x" +
-                     std::to_string(*cols) + " numbers, got " + std::to_string(values.size()));
-  }
+  CheckMatrixCount(*rows, *cols, values.size(), name, data_where);
   return values;
 }
 
@@ -452,12 +353,7 @@ std::vector<double> XmlMatrixData(const boost::property_tree::ptree& node, const
   if (const auto c = node.get_child_optional("cols"))
     *cols = XmlPositiveInteger(*c, name, where + ".cols");
   const std::vector<double> values = XmlNumbers(node.get_child("data"), name, where + ".data");
-  if (*rows > 0 && *cols > 0 &&
-      static_cast<double>(*rows) * *cols != static_cast<double>(values.size())) {
-    throw InputError(name + ": " + where +
-                     ".data: expected rows x cols = " + std::to_string(*rows) + "x" +
-                     std::to_string(*cols) + " numbers, got " + std::to_string(values.size()));
-  }
+  CheckMatrixCount(*rows, *cols, values.size(), name, where + ".data");
   return values;
 }
 
@@ -547,7 +443,7 @@ PinholeCamera ReadCameraText(const std::string& text, const std::string& name,
 }
 
 PinholeCamera ReadCameraFile(const std::string& path, bool* has_pose, CameraFileFormat format) {
-  return ReadCameraText(ReadWholeFile(path), path, format, has_pose);
+  return ReadCameraText(geometry_internal::ReadWholeFile(path), path, format, has_pose);
 }
 
 std::string CameraToJson(const PinholeCamera& camera) {
@@ -564,125 +460,6 @@ std::string CameraToJson(const PinholeCamera& camera) {
   for (int r = 0; r < 4; ++r) T.push_back({M(r, 0), M(r, 1), M(r, 2), M(r, 3)});
   j["T_world_camera"] = T;
   return j.dump(2);
-}
-
-// ---------------------------------------------------------------------------------------------
-// Scene JSON.
-
-Scene ReadSceneText(const std::string& text, const std::string& name,
-                    const std::optional<std::string>& base_dir,
-                    const std::optional<PinholeCamera>& camera_intrinsics) {
-  if (text.find_first_not_of(" \t\r\n") == std::string::npos)
-    throw InputError(name + ": empty file");
-  const json j = ParseJson(text, name);
-  if (!j.is_object()) throw InputError(name + ": expected a JSON object at the top level");
-  Scene scene;
-
-  // Camera: intrinsics from the override, the inline "camera" or "camera_file"; pose from
-  // "camera.T_world_camera", the top-level "T_world_camera" or a JSON camera file.
-  std::optional<Eigen::Isometry3d> X_WC;
-  std::string pose_field;
-  bool have_intrinsics = false;
-  if (j.contains("camera") && j.contains("camera_file") && !camera_intrinsics) {
-    throw InputError(name + ": give either \"camera\" or \"camera_file\", not both");
-  }
-  if (camera_intrinsics) {
-    scene.camera = *camera_intrinsics;
-    have_intrinsics = true;
-  }
-  if (j.contains("camera")) {
-    const json& c = j["camera"];
-    if (!c.is_object()) throw InputError(name + ": camera: expected a JSON object");
-    if (!have_intrinsics) {
-      bool has_pose = false;
-      scene.camera = CameraFromJson(c, name, "camera.", &has_pose);
-      have_intrinsics = true;
-      if (has_pose) X_WC = scene.camera.X_WC;
-    } else if (c.contains("T_world_camera")) {
-      X_WC = PoseFromJson(c["T_world_camera"], name, "camera.T_world_camera");
-    }
-    if (X_WC) pose_field = "camera.T_world_camera";
-  }
-  if (j.contains("camera_file") && !have_intrinsics) {
-    if (!j["camera_file"].is_string()) throw InputError(name + ": camera_file: expected a string");
-    if (!base_dir) {
-      throw InputError(name + ": camera_file: not allowed here (no directory to resolve it in)");
-    }
-    std::filesystem::path file = j["camera_file"].get<std::string>();
-    if (file.is_relative()) file = std::filesystem::path(*base_dir) / file;
-    bool has_pose = false;
-    scene.camera = ReadCameraFile(file.string(), &has_pose);
-    have_intrinsics = true;
-    if (has_pose) {
-      X_WC = scene.camera.X_WC;
-      pose_field = file.string() + ": T_world_camera";
-    }
-  }
-  if (!have_intrinsics) {
-    throw InputError(name + ": camera: missing (give \"camera\": {...} or \"camera_file\": PATH)");
-  }
-  if (j.contains("T_world_camera")) {
-    if (!pose_field.empty() && pose_field == "camera.T_world_camera") {
-      throw InputError(name +
-                       ": T_world_camera: given twice (top level and camera.T_world_camera)");
-    }
-    X_WC = PoseFromJson(j["T_world_camera"], name, "T_world_camera");
-  }
-  if (!X_WC) {
-    throw InputError(name + ": " +
-                     (j.contains("camera") ? "camera.T_world_camera" : "T_world_camera") +
-                     ": missing (the camera's pose, a 4x4 matrix)");
-  }
-  scene.camera.X_WC = *X_WC;
-  CheckCamera(scene.camera, name, "camera: ");
-
-  if (j.contains("plane") && !j["plane"].is_null()) {
-    const json& p = j["plane"];
-    if (!p.is_object())
-      throw InputError(name + ": plane: expected {\"point\": [x, y, z], \"normal\": [x, y, z]}");
-    for (const char* field : {"point", "normal"}) {
-      if (!p.contains(field)) throw InputError(name + ": plane." + field + ": missing");
-    }
-    Plane plane;
-    plane.point = Vector3(p["point"], name, "plane.point");
-    plane.normal = Vector3(p["normal"], name, "plane.normal");
-    if (!(plane.normal.norm() > 0) || !std::isfinite(plane.normal.norm())) {
-      throw InputError(name + ": plane.normal: must be a non-zero finite vector");
-    }
-    scene.plane = plane;
-  }
-
-  if (!j.contains("pixels")) throw InputError(name + ": pixels: missing");
-  const json& pixels = j["pixels"];
-  if (!pixels.is_array()) throw InputError(name + ": pixels: expected an array of [u, v]");
-  if (pixels.empty()) throw InputError(name + ": pixels: empty");
-  scene.pixels.resize(2, static_cast<Eigen::Index>(pixels.size()));
-  for (std::size_t i = 0; i < pixels.size(); ++i) {
-    const std::string where = "pixels[" + std::to_string(i) + "]";
-    const json& p = pixels[i];
-    if (!p.is_array() || p.size() != 2) throw InputError(name + ": " + where + ": expected [u, v]");
-    scene.pixels(0, static_cast<Eigen::Index>(i)) = Number(p[0], name, where + "[0]");
-    scene.pixels(1, static_cast<Eigen::Index>(i)) = Number(p[1], name, where + "[1]");
-  }
-  for (const char* field : {"depth_z", "range"}) {
-    if (!j.contains(field) || j[field].is_null()) continue;
-    Eigen::VectorXd values = NumberVector(j[field], name, field);
-    if (values.size() != scene.pixels.cols()) {
-      throw InputError(name + ": " + field + ": expected one value per pixel (" +
-                       std::to_string(scene.pixels.cols()) + "), got " +
-                       std::to_string(values.size()));
-    }
-    (std::string(field) == "depth_z" ? scene.depth_z : scene.range) = std::move(values);
-  }
-  return scene;
-}
-
-Scene ReadScene(const std::string& path, const std::optional<std::string>& camera_override) {
-  std::optional<PinholeCamera> intrinsics;
-  if (camera_override) intrinsics = ReadCameraFile(*camera_override);
-  const std::string base = std::filesystem::path(path).parent_path().string();
-  return ReadSceneText(ReadWholeFile(path), path, base.empty() ? std::string(".") : base,
-                       intrinsics);
 }
 
 }  // namespace sddt

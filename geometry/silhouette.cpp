@@ -6,84 +6,20 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <sstream>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
+#include "image_read.hpp"
 #include "sddt/error.hpp"
+#include "sddt/sketch.hpp"
 
 namespace sddt {
 namespace {
 
-double SignedAreaOf(const Eigen::Matrix2Xd& p) {
-  double twice = 0;
-  const Eigen::Index n = p.cols();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Index j = (i + 1) % n;
-    twice += p(0, i) * p(1, j) - p(0, j) * p(1, i);
-  }
-  return 0.5 * twice;
-}
-
-cv::Mat ReadImage(const std::string& path) {
-  std::error_code error;
-  if (!std::filesystem::is_regular_file(path, error))
-    throw InputError(path + ": no such image file");
-  cv::Mat image;
-  try {
-    image = cv::imread(path, cv::IMREAD_UNCHANGED);
-    if (image.empty()) {
-      // OpenCV 4.6's imread has no GIF decoder; its video reader (FFmpeg) has one.
-      cv::VideoCapture capture(path);
-      if (capture.isOpened()) capture.read(image);
-    }
-  } catch (const cv::Exception& e) {
-    throw InputError(path + ": cannot decode the image: " + e.err);
-  }
-  if (image.empty()) {
-    throw InputError(path + ": cannot read the image (expected PNG, JPG, BMP, GIF, TIFF, ...)");
-  }
-  // 8 bits per channel from here on.
-  if (image.depth() == CV_16U) {
-    image.convertTo(image, CV_8U, 1.0 / 257.0);
-  } else if (image.depth() == CV_32F || image.depth() == CV_64F) {
-    image.convertTo(image, CV_8U, 255.0);
-  } else if (image.depth() != CV_8U) {
-    image.convertTo(image, CV_8U);
-  }
-  return image;
-}
-
 cv::Mat Element(int radius) {
   return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
-}
-
-// Circular Gaussian smoothing of a closed polyline; sigma in pixels of arc length.
-Eigen::Matrix2Xd SmoothClosed(const Eigen::Matrix2Xd& p, double sigma) {
-  const Eigen::Index n = p.cols();
-  double perimeter = 0;
-  for (Eigen::Index i = 0; i < n; ++i) perimeter += (p.col((i + 1) % n) - p.col(i)).norm();
-  const double sigma_samples = sigma * n / std::max(perimeter, 1e-12);
-  const Eigen::Index half =
-      std::min<Eigen::Index>(n / 2, static_cast<Eigen::Index>(std::ceil(3 * sigma_samples)));
-  if (half < 1) return p;
-  std::vector<double> weights(2 * half + 1);
-  double total = 0;
-  for (Eigen::Index k = -half; k <= half; ++k) {
-    weights[k + half] = std::exp(-0.5 * (k * k) / (sigma_samples * sigma_samples));
-    total += weights[k + half];
-  }
-  Eigen::Matrix2Xd out = Eigen::Matrix2Xd::Zero(2, n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    for (Eigen::Index k = -half; k <= half; ++k) {
-      out.col(i) += weights[k + half] / total * p.col(((i + k) % n + n) % n);
-    }
-  }
-  return out;
 }
 
 std::string Areas(const std::vector<double>& areas) {
@@ -115,7 +51,8 @@ bool SilhouetteOptions::IsValid(std::string* why) const {
 Outline ExtractSilhouette(const std::string& image_path, const SilhouetteOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("extract options: " + why);
-  const cv::Mat image = ReadImage(image_path);
+  const cv::Mat image =
+      geometry_internal::ReadImageFile(image_path, geometry_internal::ImageChannels::kAsStored);
   Outline outline;
   outline.width = image.cols;
   outline.height = image.rows;
@@ -218,10 +155,10 @@ Outline ExtractSilhouette(const std::string& image_path, const SilhouetteOptions
     // Flip y so that the sketch, plotted with y up, looks like the image.
     points.col(static_cast<Eigen::Index>(i)) << contour[i].x, image.rows - 1.0 - contour[i].y;
   }
-  if (SignedAreaOf(points) < 0) points = points.rowwise().reverse().eval();
-  if (options.smooth_sigma > 0) points = SmoothClosed(points, options.smooth_sigma);
+  if (SignedArea(points) < 0) points = points.rowwise().reverse().eval();
+  if (options.smooth_sigma > 0) points = GaussianSmoothClosed(points, options.smooth_sigma);
   outline.points = points;
-  outline.area = std::abs(SignedAreaOf(points));
+  outline.area = std::abs(SignedArea(points));
   return outline;
 }
 

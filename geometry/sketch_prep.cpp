@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "sddt/error.hpp"
 #include "sddt/sketch.hpp"
@@ -133,6 +134,32 @@ Eigen::Matrix2Xd SmoothClosed(const Eigen::Matrix2Xd& closed, int iterations) {
     step(kMu);
   }
   return p;
+}
+
+Eigen::Matrix2Xd GaussianSmoothClosed(const Eigen::Matrix2Xd& closed, double sigma) {
+  if (!(sigma >= 0.0) || !std::isfinite(sigma)) {
+    throw InputError("GaussianSmoothClosed: sigma must be finite and >= 0, got " +
+                     std::to_string(sigma));
+  }
+  const Eigen::Index n = closed.cols();
+  const double sigma_samples = sigma * n / std::max(Perimeter(closed), 1e-12);
+  // Clamped before the cast: a zero-length curve makes sigma_samples huge.
+  const Eigen::Index half =
+      static_cast<Eigen::Index>(std::min(static_cast<double>(n / 2), std::ceil(3 * sigma_samples)));
+  if (half < 1) return closed;
+  std::vector<double> weights(2 * half + 1);
+  double total = 0;
+  for (Eigen::Index k = -half; k <= half; ++k) {
+    weights[k + half] = std::exp(-0.5 * (k * k) / (sigma_samples * sigma_samples));
+    total += weights[k + half];
+  }
+  Eigen::Matrix2Xd out = Eigen::Matrix2Xd::Zero(2, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index k = -half; k <= half; ++k) {
+      out.col(i) += weights[k + half] / total * closed.col(((i + k) % n + n) % n);
+    }
+  }
+  return out;
 }
 
 Normalisation NormaliseSketch(const Eigen::Matrix2Xd& closed) {

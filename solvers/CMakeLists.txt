@@ -18,11 +18,13 @@ target_link_libraries(sddt_fit_adam PRIVATE sddt_fit_internal)
 target_link_libraries(sddt_fit PRIVATE sddt_fit_adam)
 
 if(SDDT_WITH_NLOPT)
-  sddt_add_component(sddt_fit_nlopt SOURCES nlopt/nlopt_backend.cpp)
+  # With MinimizeDerivativeFree (nlopt/derivative_free.hpp), the base-circle baseline's search.
+  sddt_add_component(sddt_fit_nlopt SOURCES nlopt/nlopt_backend.cpp nlopt/derivative_free.cpp)
   target_link_libraries(sddt_fit_nlopt PRIVATE sddt_fit_internal NLopt::nlopt)
   sddt_add_component(sddt_fit_smooth SOURCES smooth/lbfgs_smooth.cpp)
   target_link_libraries(sddt_fit_smooth PRIVATE sddt_fit_internal NLopt::nlopt)
-  target_link_libraries(sddt_fit PRIVATE sddt_fit_nlopt sddt_fit_smooth NLopt::nlopt)
+  # NLopt itself comes with the components (link only): no sddt_fit source includes it.
+  target_link_libraries(sddt_fit PRIVATE sddt_fit_nlopt sddt_fit_smooth)
   target_compile_definitions(sddt_fit PRIVATE SDDT_WITH_NLOPT=1)
 endif()
 if(SDDT_WITH_IPOPT)

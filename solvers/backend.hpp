@@ -35,7 +35,9 @@ class BackendContext {
   double RemainingSeconds() const {
     return std::chrono::duration<double>(deadline_ - Clock::now()).count();
   }
-  bool TimeUp() const { return Clock::now() >= deadline_; }
+  // Every backend polls this: the time budget ran out, or the progress callback asked to stop.
+  bool TimeUp() const { return stopped_by_user_ || Clock::now() >= deadline_; }
+  bool StoppedByUser() const { return stopped_by_user_; }
   // Appends a row to the log (stamping the iteration count and time) and calls the progress hook.
   void Report(const std::string& stage, double objective, double max_sq_distance) {
     FitIteration row;
@@ -45,7 +47,9 @@ class BackendContext {
     row.objective = objective;
     row.max_distance = max_sq_distance > 0.0 ? std::sqrt(max_sq_distance) : 0.0;
     log_->push_back(row);
-    if (options_.progress) options_.progress(row);
+    if (options_.progress && options_.progress(row) == CallbackReturn::kStop) {
+      stopped_by_user_ = true;
+    }
   }
 
  private:
@@ -53,6 +57,7 @@ class BackendContext {
   HausdorffProblem& problem_;
   Clock::time_point start_, deadline_;
   std::vector<FitIteration>* log_;
+  bool stopped_by_user_ = false;
 };
 
 struct BackendResult {

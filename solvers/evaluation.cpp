@@ -1,11 +1,17 @@
-// Contact evaluation by rollout (the paper's Table 1 protocol), shared by every method.
+// The evaluations shared by every method: the learned cycle against the sketch (exact H, length,
+// conditioning, the verdict) and the contact evaluation by rollout (the paper's Table 1 protocol).
 #include "sddt/evaluation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
+#include <iomanip>
+#include <limits>
 #include <sstream>
 
+#include "sddt/constants.hpp"
 #include "sddt/error.hpp"
+#include "sddt/inn.hpp"
 #include "sddt/policy.hpp"
 #include "sddt/polyline_distance.hpp"
 #include "sddt/sketch.hpp"
@@ -152,6 +158,95 @@ double TrajectoryHausdorff(const VectorField& field, double period, const Eigen:
     points.col(static_cast<Eigen::Index>(i)) << t.x(0, keep[i]), t.x(2, keep[i]);
   }
   return HausdorffPointsToPolyline(points, sketch).value;
+}
+
+CycleEvaluation EvaluateCycle(const Model& model, const Eigen::Matrix2Xd& sketch,
+                              double tolerance) {
+  if (sketch.cols() < 2 || !sketch.allFinite()) {
+    throw InputError("eval: the sketch needs at least 2 finite points");
+  }
+  CycleEvaluation e;
+  e.bbox_diagonal = BoundingBoxDiagonal(sketch);
+  if (tolerance <= 0.0) tolerance = 1e-6 * e.bbox_diagonal;
+  CouplingInn inn(model.architecture);
+  inn.set_parameters(model.parameters);
+  // A polyline within a quarter of the tolerance of the learned cycle (adaptively bisected where
+  // the cycle bends), and the polyline-to-polyline distance exact to another quarter.
+  const double scale = model.normalisation.scale > 0 ? model.normalisation.scale : 1.0;
+  Eigen::Matrix2Xd cycle = SampleImageOfCircle(inn, model.base.centre, model.base.radius,
+                                               0.25 * tolerance / scale);
+  cycle = FromNormalised(model.normalisation, cycle);
+  const HausdorffResult previous = HausdorffPolylines(sketch, cycle, 0.25 * tolerance);
+  e.cycle_samples = static_cast<int>(cycle.cols());
+  e.hausdorff = previous.value;
+  e.sketch_to_cycle = previous.a_to_b;
+  e.cycle_to_sketch = previous.b_to_a;
+  e.hausdorff_normalised = e.bbox_diagonal > 0 ? e.hausdorff / e.bbox_diagonal : 0.0;
+  // witness_a lies on the sketch and witness_b on the cycle.
+  e.witness_sketch = previous.witness_a;
+  e.witness_cycle = previous.witness_b;
+  e.cycle_length = Perimeter(cycle);
+  e.sketch_length = Perimeter(ResampleByArcLength(sketch, CycleEvaluation::kLengthSamples));
+  e.length_ratio = e.sketch_length > 0.0 ? e.cycle_length / e.sketch_length : 0.0;
+  // Singular values of each 2x2 J_F on the base cycle.
+  Eigen::Matrix2Xd base(2, CycleEvaluation::kConditionSamples);
+  for (int k = 0; k < CycleEvaluation::kConditionSamples; ++k) {
+    const double phi = kTwoPi * k / CycleEvaluation::kConditionSamples;
+    base.col(k) = model.base.centre + model.base.radius * Eigen::Vector2d(std::cos(phi), std::sin(phi));
+  }
+  Jacobians2 J;
+  inn.Forward(base, &J);
+  e.max_condition = 0.0;
+  for (Eigen::Index k = 0; k < J.cols(); ++k) {
+    const Eigen::Matrix2d Jk = Eigen::Map<const Eigen::Matrix2d>(J.col(k).data());
+    const Eigen::Vector2d sv = Jk.jacobiSvd().singularValues();
+    const double condition = sv[1] > 0.0 ? sv[0] / sv[1] : std::numeric_limits<double>::infinity();
+    e.max_condition = std::max(e.max_condition, condition);
+  }
+  return e;
+}
+
+bool VerdictOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& message) {
+    if (why) *why = message;
+    return false;
+  };
+  if (!(max_hausdorff_normalised > 0.0) || !std::isfinite(max_hausdorff_normalised))
+    return fail("the Hausdorff tolerance must be a positive fraction of the diagonal");
+  if (!(max_length_error > 0.0) || !std::isfinite(max_length_error))
+    return fail("the length tolerance must be positive");
+  if (!(max_condition >= 1.0)) return fail("the condition-number bound must be >= 1");
+  return true;
+}
+
+const char* ToString(FitVerdict verdict) { return verdict == FitVerdict::kGood ? "good" : "poor"; }
+
+Verdict JudgeCycle(const CycleEvaluation& e, const VerdictOptions& options) {
+  Verdict v;
+  auto number = [](double x) {
+    std::ostringstream out;
+    out << std::setprecision(3) << x;
+    return out.str();
+  };
+  if (!std::isfinite(e.hausdorff_normalised) ||
+      e.hausdorff_normalised > options.max_hausdorff_normalised) {
+    v.reasons.push_back("H = " + number(e.hausdorff_normalised) +
+                        " of the bounding-box diagonal is above the tolerance " +
+                        number(options.max_hausdorff_normalised));
+  }
+  if (!std::isfinite(e.length_ratio) || std::abs(e.length_ratio - 1.0) > options.max_length_error) {
+    v.reasons.push_back("the cycle is " + number(e.length_ratio) +
+                        " times as long as the sketch (allowed: within " +
+                        number(100.0 * options.max_length_error) +
+                        " %): it " + (e.length_ratio > 1.0 ? "zig-zags or folds" : "cuts corners"));
+  }
+  if (!std::isfinite(e.max_condition) || e.max_condition > options.max_condition) {
+    v.reasons.push_back("J_F's condition number along the cycle reaches " +
+                        number(e.max_condition) + " (bound " + number(options.max_condition) +
+                        "): F folds the cycle");
+  }
+  v.verdict = v.reasons.empty() ? FitVerdict::kGood : FitVerdict::kPoor;
+  return v;
 }
 
 }  // namespace sddt

@@ -14,19 +14,13 @@
 #include "sddt/admissibility.hpp"
 #include "sddt/constants.hpp"
 #include "sddt/error.hpp"
+#include "sddt/evaluation.hpp"
 #include "sddt/polyline_distance.hpp"
 #include "sddt/sketch.hpp"
 
 namespace sddt {
 namespace {
 
-
-const std::vector<std::string>& SolverNames() {
-  static const std::vector<std::string> names = {"default",      "ipopt",       "nlopt-mma",
-                                                 "nlopt-ccsaq",  "nlopt-slsqp", "nlopt-auglag",
-                                                 "lbfgs-smooth", "adam"};
-  return names;
-}
 
 double ThreadCpuSeconds() {
   timespec ts{};
@@ -63,13 +57,20 @@ Eigen::VectorXd InitialPhases(const Eigen::Matrix2Xd& samples, int direction) {
   return phases;
 }
 
+#if defined(SDDT_WITH_NLOPT)
 // A smooth start, then an epigraph finish on the exact max from where it ended.
 solvers::BackendResult SmoothThenEpigraph(solvers::BackendContext& context,
-                                          const Eigen::VectorXd& x0, const std::string& finisher) {
+                                          const Eigen::VectorXd& x0, Solver finisher) {
   solvers::BackendResult smooth = solvers::RunSmoothLbfgs(context, x0);
   if (smooth.termination == FitTermination::kFailure || context.TimeUp()) return smooth;
-  solvers::BackendResult finish = finisher == "ipopt" ? solvers::RunIpopt(context, smooth.x)
-                                                      : solvers::RunNlopt(context, smooth.x, "mma");
+#if defined(SDDT_WITH_IPOPT)
+  solvers::BackendResult finish = finisher == Solver::kSmoothIpopt
+                                      ? solvers::RunIpopt(context, smooth.x)
+                                      : solvers::RunNlopt(context, smooth.x, "mma");
+#else
+  (void)finisher;
+  solvers::BackendResult finish = solvers::RunNlopt(context, smooth.x, "mma");
+#endif
   finish.iterations += smooth.iterations;
   finish.function_evaluations += smooth.function_evaluations;
   finish.jacobian_evaluations += smooth.jacobian_evaluations;
@@ -82,23 +83,115 @@ solvers::BackendResult SmoothThenEpigraph(solvers::BackendContext& context,
   }
   return finish;
 }
+#endif
 
-solvers::BackendResult RunBackend(const std::string& solver, solvers::BackendContext& context,
+// Only called for IsAvailable(solver).
+solvers::BackendResult RunBackend(Solver solver, solvers::BackendContext& context,
                                   const Eigen::VectorXd& x0) {
-  if (solver == "ipopt") return solvers::RunIpopt(context, x0);
-  if (solver == "nlopt-mma") return solvers::RunNlopt(context, x0, "mma");
-  if (solver == "nlopt-ccsaq") return solvers::RunNlopt(context, x0, "ccsaq");
-  if (solver == "nlopt-slsqp") return solvers::RunNlopt(context, x0, "slsqp");
-  if (solver == "nlopt-auglag") return solvers::RunNlopt(context, x0, "auglag");
-  if (solver == "adam") return solvers::RunAdam(context, x0);
-  if (solver == "smooth+ipopt") return SmoothThenEpigraph(context, x0, "ipopt");
-  if (solver == "smooth+mma") return SmoothThenEpigraph(context, x0, "mma");
-  // "lbfgs-smooth", and the default pipeline (evidence in solvers/README.md): the smooth surrogate
-  // with temperature continuation; the epigraph finishes above measured no better per second.
-  return solvers::RunSmoothLbfgs(context, x0);
+  switch (solver) {
+    case Solver::kAdam:
+      return solvers::RunAdam(context, x0);
+#if defined(SDDT_WITH_IPOPT)
+    case Solver::kIpopt:
+      return solvers::RunIpopt(context, x0);
+#endif
+#if defined(SDDT_WITH_NLOPT)
+    case Solver::kNloptMma:
+      return solvers::RunNlopt(context, x0, "mma");
+    case Solver::kNloptCcsaq:
+      return solvers::RunNlopt(context, x0, "ccsaq");
+    case Solver::kNloptSlsqp:
+      return solvers::RunNlopt(context, x0, "slsqp");
+    case Solver::kNloptAuglag:
+      return solvers::RunNlopt(context, x0, "auglag");
+    case Solver::kSmoothIpopt:
+    case Solver::kSmoothMma:
+      return SmoothThenEpigraph(context, x0, solver);
+    case Solver::kDefault:
+    case Solver::kLbfgsSmooth:
+      // The default pipeline (evidence in solvers/README.md): the smooth surrogate with
+      // temperature continuation; the epigraph finishes measured no better per second.
+      return solvers::RunSmoothLbfgs(context, x0);
+#endif
+    default:
+      break;
+  }
+  throw InputError(std::string("fit: solver '") + ToString(solver) + "' is not in this build");
 }
 
 }  // namespace
+
+const char* ToString(Solver solver) {
+  switch (solver) {
+    case Solver::kDefault:
+      return "default";
+    case Solver::kIpopt:
+      return "ipopt";
+    case Solver::kNloptMma:
+      return "nlopt-mma";
+    case Solver::kNloptCcsaq:
+      return "nlopt-ccsaq";
+    case Solver::kNloptSlsqp:
+      return "nlopt-slsqp";
+    case Solver::kNloptAuglag:
+      return "nlopt-auglag";
+    case Solver::kLbfgsSmooth:
+      return "lbfgs-smooth";
+    case Solver::kAdam:
+      return "adam";
+    case Solver::kSmoothIpopt:
+      return "smooth+ipopt";
+    case Solver::kSmoothMma:
+      return "smooth+mma";
+  }
+  return "unknown";
+}
+
+const std::vector<Solver>& AllSolvers() {
+  static const std::vector<Solver> all = {
+      Solver::kDefault,     Solver::kIpopt,       Solver::kNloptMma, Solver::kNloptCcsaq,
+      Solver::kNloptSlsqp,  Solver::kNloptAuglag, Solver::kLbfgsSmooth, Solver::kAdam,
+      Solver::kSmoothIpopt, Solver::kSmoothMma};
+  return all;
+}
+
+bool StringToSolver(const std::string& name, Solver* solver) {
+  for (Solver candidate : AllSolvers()) {
+    if (name == ToString(candidate)) {
+      *solver = candidate;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool IsAvailable(Solver solver) {
+  bool ipopt = false, nlopt = false;
+#if defined(SDDT_WITH_IPOPT)
+  ipopt = true;
+#endif
+#if defined(SDDT_WITH_NLOPT)
+  nlopt = true;
+#endif
+  switch (solver) {
+    case Solver::kAdam:
+      return true;
+    case Solver::kIpopt:
+      return ipopt;
+    case Solver::kSmoothIpopt:
+      return ipopt && nlopt;
+    default:
+      return nlopt;
+  }
+}
+
+std::string AvailableSolverNames() {
+  std::string list;
+  for (Solver solver : AllSolvers()) {
+    if (IsAvailable(solver)) list += (list.empty() ? "" : ", ") + std::string(ToString(solver));
+  }
+  return list;
+}
 
 InnArchitecture FitOptions::DefaultArchitecture() {
   InnArchitecture a;
@@ -116,11 +209,9 @@ bool FitOptions::IsValid(std::string* why) const {
     if (why) *why = message;
     return false;
   };
-  const auto& names = SolverNames();
-  if (std::find(names.begin(), names.end(), solver) == names.end()) {
-    std::string list;
-    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-    return fail("unknown solver '" + solver + "': expected one of " + list);
+  if (!IsAvailable(solver)) {
+    return fail(std::string("solver '") + ToString(solver) +
+                "' is not in this build (built with: " + AvailableSolverNames() + ")");
   }
   std::string arch_why;
   if (!architecture.IsValid(&arch_why)) return fail("architecture: " + arch_why);
@@ -140,6 +231,8 @@ bool FitOptions::IsValid(std::string* why) const {
   if (!(tolerance > 0.0) || tolerance >= 1.0) return fail("tolerance must be in (0, 1)");
   if (!(mu > 0.0) || !(alpha > 0.0)) return fail("mu and alpha must be > 0");
   if (active_constraints < 1) return fail("active_constraints must be >= 1");
+  std::string verdict_why;
+  if (!verdict.IsValid(&verdict_why)) return fail("verdict: " + verdict_why);
   return true;
 }
 
@@ -151,6 +244,8 @@ const char* ToString(FitTermination termination) {
       return "NO_CONVERGENCE";
     case FitTermination::kFailure:
       return "FAILURE";
+    case FitTermination::kUserStopped:
+      return "USER_STOPPED";
   }
   return "FAILURE";
 }
@@ -159,9 +254,9 @@ std::string FitSummary::BriefReport() const {
   std::ostringstream out;
   out << "sddt fit: " << solver << ", " << ToString(termination) << " (" << backend_status
       << "), H = " << std::setprecision(6) << hausdorff << " (" << std::setprecision(4)
-      << hausdorff_normalised << " of the bbox diagonal), " << iterations << " iterations, "
-      << std::setprecision(3) << total_time_in_seconds << " s (CPU " << cpu_time_in_seconds
-      << " s)";
+      << hausdorff_normalised << " of the bbox diagonal), " << ToString(verdict) << ", "
+      << iterations << " iterations, " << std::setprecision(3) << total_time_in_seconds
+      << " s (CPU " << cpu_time_in_seconds << " s)";
   return out.str();
 }
 
@@ -184,7 +279,11 @@ std::string FitSummary::FullReport() const {
       << "  Hausdorff (sketch units)  " << std::setprecision(8) << hausdorff << "\n"
       << "  Hausdorff / bbox diagonal " << hausdorff_normalised << "\n"
       << "  sketch -> cycle           " << sketch_to_cycle << "\n"
-      << "  cycle -> sketch           " << cycle_to_sketch << "\n";
+      << "  cycle -> sketch           " << cycle_to_sketch << "\n"
+      << "  cycle length / sketch's   " << length_ratio << "\n"
+      << "  max condition of J_F      " << max_condition << "\n"
+      << "  verdict                   " << ToString(verdict) << "\n";
+  for (const std::string& reason : verdict_reasons) out << "    " << reason << "\n";
   return out.str();
 }
 
@@ -208,6 +307,10 @@ std::string FitSummary::ToJson() const {
   j["hausdorff_normalised"] = hausdorff_normalised;
   j["sketch_to_cycle"] = sketch_to_cycle;
   j["cycle_to_sketch"] = cycle_to_sketch;
+  j["length_ratio"] = length_ratio;
+  j["max_condition"] = max_condition;
+  j["verdict"] = ToString(verdict);
+  j["verdict_reasons"] = verdict_reasons;
   nlohmann::json rows = nlohmann::json::array();
   for (const FitIteration& row : log) {
     rows.push_back({{"iteration", row.iteration},
@@ -244,28 +347,22 @@ FitSize ChooseFitSize(const Eigen::Matrix2Xd& polyline, const FitOptions& option
   return sizing;
 }
 
-Model Fit(const Eigen::Matrix2Xd& sketch, const FitOptions& options, FitSummary* summary) {
+Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* summary) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("fit options: " + why);
-  if (sketch.cols() < 3 || !sketch.allFinite()) {
-    throw InputError("fit: the sketch needs at least 3 finite points");
-  }
-  // Refused before any solver runs; a small gap is closed and duplicates dropped as validate does.
-  const AdmissibilityReport admissibility = CheckAdmissibility(sketch);
-  if (!admissibility.admissible) {
-    throw InadmissibleSketch("fit: the sketch is not admissible:\n" + admissibility.ToText());
-  }
+  // Validated once, by SurfaceSketch::Prepare: closed, duplicates dropped, simple.
+  const Eigen::Matrix2Xd& cleaned = sketch.points();
   FitSummary local;
   FitSummary& s = summary ? *summary : local;
   s = FitSummary();
-  s.solver = options.solver;
+  s.solver = ToString(options.solver);
   const auto start = solvers::BackendContext::Clock::now();
   const double cpu_start = ThreadCpuSeconds();
 
   // Normalise: centroid at the origin, mean radius 1, so the base cycle is the unit circle and
   // every tolerance below is relative to the sketch's size.
-  const Normalisation normalisation = NormaliseSketch(admissibility.cleaned);
-  const Eigen::Matrix2Xd polyline = ToNormalised(normalisation, admissibility.cleaned);
+  const Normalisation normalisation = NormaliseSketch(cleaned);
+  const Eigen::Matrix2Xd polyline = ToNormalised(normalisation, cleaned);
   const int direction = SignedArea(polyline) >= 0.0 ? +1 : -1;
 
   const FitSize sizing = ChooseFitSize(polyline, options);
@@ -305,8 +402,12 @@ Model Fit(const Eigen::Matrix2Xd& sketch, const FitOptions& options, FitSummary*
   model.base.centre.setZero();
   model.base.direction = direction;
   model.normalisation = normalisation;
+  model.X_WS = sketch.X_WS();
 
   s.termination = result.termination;
+  if (context.StoppedByUser() && result.termination != FitTermination::kFailure) {
+    s.termination = FitTermination::kUserStopped;
+  }
   s.backend_status = result.backend_status;
   s.message = result.message;
   s.iterations = result.iterations;
@@ -315,13 +416,19 @@ Model Fit(const Eigen::Matrix2Xd& sketch, const FitOptions& options, FitSummary*
   if (!model.parameters.allFinite()) {
     s.termination = FitTermination::kFailure;
     s.message = "the solver returned non-finite parameters";
+    s.verdict_reasons = {s.message};
   } else {
-    const HausdorffResult h = problem.ExactHausdorff(result.x);
-    const double diagonal = BoundingBoxDiagonal(admissibility.cleaned);
-    s.hausdorff = h.value * normalisation.scale;
-    s.sketch_to_cycle = h.a_to_b * normalisation.scale;
-    s.cycle_to_sketch = h.b_to_a * normalisation.scale;
-    s.hausdorff_normalised = diagonal > 0 ? s.hausdorff / diagonal : -1.0;
+    // The same evaluation as `sddt eval`, in the sketch's units.
+    const CycleEvaluation h = EvaluateCycle(model, cleaned);
+    s.hausdorff = h.hausdorff;
+    s.sketch_to_cycle = h.sketch_to_cycle;
+    s.cycle_to_sketch = h.cycle_to_sketch;
+    s.hausdorff_normalised = h.bbox_diagonal > 0 ? h.hausdorff_normalised : -1.0;
+    s.length_ratio = h.length_ratio;
+    s.max_condition = h.max_condition;
+    const Verdict verdict = JudgeCycle(h, options.verdict);
+    s.verdict = verdict.verdict;
+    s.verdict_reasons = verdict.reasons;
     if (!std::isfinite(s.hausdorff)) {
       s.termination = FitTermination::kFailure;
       s.message = "non-finite Hausdorff distance";
@@ -331,34 +438,6 @@ Model Fit(const Eigen::Matrix2Xd& sketch, const FitOptions& options, FitSummary*
       std::chrono::duration<double>(solvers::BackendContext::Clock::now() - start).count();
   s.cpu_time_in_seconds = ThreadCpuSeconds() - cpu_start;
   return model;
-}
-
-CycleEvaluation EvaluateCycle(const Model& model, const Eigen::Matrix2Xd& sketch,
-                              double tolerance) {
-  if (sketch.cols() < 2 || !sketch.allFinite()) {
-    throw InputError("eval: the sketch needs at least 2 finite points");
-  }
-  CycleEvaluation e;
-  e.bbox_diagonal = BoundingBoxDiagonal(sketch);
-  if (tolerance <= 0.0) tolerance = 1e-6 * e.bbox_diagonal;
-  CouplingInn inn(model.architecture);
-  inn.set_parameters(model.parameters);
-  // A polyline within a quarter of the tolerance of the learned cycle (adaptively bisected where
-  // the cycle bends), and the polyline-to-polyline distance exact to another quarter.
-  const double scale = model.normalisation.scale > 0 ? model.normalisation.scale : 1.0;
-  Eigen::Matrix2Xd cycle = SampleImageOfCircle(inn, model.base.centre, model.base.radius,
-                                               0.25 * tolerance / scale);
-  cycle = FromNormalised(model.normalisation, cycle);
-  const HausdorffResult previous = HausdorffPolylines(sketch, cycle, 0.25 * tolerance);
-  e.cycle_samples = static_cast<int>(cycle.cols());
-  e.hausdorff = previous.value;
-  e.sketch_to_cycle = previous.a_to_b;
-  e.cycle_to_sketch = previous.b_to_a;
-  e.hausdorff_normalised = e.bbox_diagonal > 0 ? e.hausdorff / e.bbox_diagonal : 0.0;
-  // witness_a lies on the sketch and witness_b on the cycle.
-  e.witness_sketch = previous.witness_a;
-  e.witness_cycle = previous.witness_b;
-  return e;
 }
 
 }  // namespace sddt

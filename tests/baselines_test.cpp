@@ -1,9 +1,12 @@
-// Baselines (base circle, Neural ODE) and the contact evaluation: analytic answers, gradients
-// against finite differences, and the evaluation of systems whose contact set is known.
+// Baselines (base circle, Neural ODE), the Adam they share with the paper's fit, and the contact
+// evaluation: analytic answers, gradients against finite differences, and the evaluation of
+// systems whose contact set is known.
 #include <cmath>
+#include <string>
 
 #include <gtest/gtest.h>
 
+#include "adam/adam.hpp"
 #include "sddt/baselines.hpp"
 #include "sddt/error.hpp"
 #include "sddt/evaluation.hpp"
@@ -15,7 +18,25 @@
 namespace sddt {
 namespace {
 
+// The base circle's simplex search is NLopt's: a build without it (SDDT_WITH_NLOPT=OFF) says so.
+bool HaveNlopt() { return IsAvailable(Solver::kLbfgsSmooth); }
+
+TEST(BaseCircle, NeedsNlopt) {
+  const Eigen::Matrix2Xd sketch = testing::Circle(1.0, 20);
+  if (HaveNlopt()) {
+    EXPECT_NO_THROW(FitBaseCircle(sketch));
+    return;
+  }
+  try {
+    FitBaseCircle(sketch);
+    ADD_FAILURE() << "FitBaseCircle ran without NLopt";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("SDDT_WITH_NLOPT=OFF"), std::string::npos) << e.what();
+  }
+}
+
 TEST(BaseCircle, RecoversACircle) {
+  if (!HaveNlopt()) GTEST_SKIP() << "built without NLopt";
   const Eigen::Vector2d centre(30.0, -20.0);
   const Eigen::Matrix2Xd sketch = testing::Circle(5.0, 400, 0.3, centre);
   const BaseCircleResult r = FitBaseCircle(sketch);
@@ -28,6 +49,7 @@ TEST(BaseCircle, RecoversACircle) {
 }
 
 TEST(BaseCircle, EllipseOptimumBeatsTheStartAndMatchesTheAnalyticAnswer) {
+  if (!HaveNlopt()) GTEST_SKIP() << "built without NLopt";
   // Concentric circles give H = max(a - r, r - b), minimised at r = (a + b) / 2 with H = (a - b)
   // / 2.
   const Eigen::Matrix2Xd sketch = testing::Ellipse(2.0, 1.0, 2000, 0.0, Eigen::Vector2d(1.0, 2.0));
@@ -42,6 +64,7 @@ TEST(BaseCircle, EllipseOptimumBeatsTheStartAndMatchesTheAnalyticAnswer) {
 }
 
 TEST(BaseCircle, ScaleInvariant) {
+  if (!HaveNlopt()) GTEST_SKIP() << "built without NLopt";
   const Eigen::Matrix2Xd sketch = testing::Star(5, 1.0, 0.45, 6);
   const BaseCircleResult a = FitBaseCircle(sketch);
   const BaseCircleResult b = FitBaseCircle(testing::Transformed(sketch, 250.0, {40.0, -7.0}));
@@ -54,6 +77,40 @@ TEST(BaseCircle, RejectsBadInput) {
   BaseCircleOptions options;
   options.algorithm = "cobyla";
   EXPECT_THROW(FitBaseCircle(testing::Circle(1.0, 20), options), InputError);
+}
+
+// With bias correction the first step is lr g / (|g| + eps) in each coordinate, whichever order
+// the learning rate is applied in.
+TEST(Adam, FirstStepIsTheLearningRateAlongTheGradientsSign) {
+  const Eigen::VectorXd g = (Eigen::VectorXd(3) << 2.0, -1e-3, 50.0).finished();
+  for (const auto order : {solvers::AdamRateOrder::kAfterDivision,
+                           solvers::AdamRateOrder::kBeforeDivision}) {
+    solvers::AdamOptions options;
+    options.rate_order = order;
+    solvers::Adam adam(3, options);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(3);
+    adam.Step(x, g, 0.01);
+    for (int i = 0; i < 3; ++i)
+      EXPECT_NEAR(x[i], -0.01 * g[i] / (std::abs(g[i]) + 1e-8), 1e-15) << i;
+  }
+}
+
+// A gradient longer than max_gradient_norm enters the moments scaled down to that norm.
+TEST(Adam, ClipsLongGradients) {
+  solvers::AdamOptions clipped;
+  clipped.max_gradient_norm = 1.0;
+  solvers::Adam a(2, clipped), b(2), c(2);
+  Eigen::VectorXd xa = Eigen::VectorXd::Zero(2), xb = xa, xc = xa;
+  const Eigen::VectorXd g1 = (Eigen::VectorXd(2) << 300.0, 400.0).finished();
+  const Eigen::VectorXd g2 = (Eigen::VectorXd(2) << 0.6, -0.8).finished();
+  a.Step(xa, g1, 0.1);
+  b.Step(xb, g1 / 500.0, 0.1);  // the clipped gradient, given directly
+  c.Step(xc, g1, 0.1);
+  a.Step(xa, g2, 0.1);
+  b.Step(xb, g2, 0.1);
+  c.Step(xc, g2, 0.1);
+  EXPECT_NEAR((xa - xb).norm(), 0.0, 1e-12);
+  EXPECT_GT((xa - xc).norm(), 1e-3);  // unclipped, the first gradient dominates the moments
 }
 
 NeuralOde SmallOde(std::uint64_t seed) {

@@ -135,6 +135,26 @@ TEST_F(BenchCli, ShardsMergeToTheUnshardedRun) {
   EXPECT_NE(bad.err.find("bad.csv"), std::string::npos) << bad.err;
 }
 
+// bench-merge keeps every cell as written (quoting included) and only sorts, seeds numerically;
+// the summary counts the failed and errored runs.
+TEST_F(BenchCli, MergeKeepsCellsAsWrittenAndSortsRuns) {
+  const std::string a =
+      "egg,lbfgs-smooth,10,CONVERGENCE,1.50,12,0.0100,0.0100,-1,1.6,-1,-1,0.2,4128,yes,";
+  const std::string b = "egg,lbfgs-smooth,2,ERROR,-1,-1,-1,-1,-1,-1,-1,-1,-1,-1,yes,boom";
+  const std::string c =
+      "\"a,b\",base-system,0,CONVERGENCE,0.5,537,0.0370492,0.0370492,0.0370492,19.3921,19.3921,"
+      "53823,0.70289,3,yes,\"say \"\"hi\"\", twice\"";
+  std::ofstream(Path("one.csv")) << kHeader << "\n" << a << "\n" << c << "\n";
+  std::ofstream(Path("two.csv")) << kHeader << "\r\n" << b << "\r\n";
+  const Result m = Run("bench-merge '" + Path("one.csv") + "' '" + Path("two.csv") + "' -o '" +
+                       Path("m.csv") + "'");
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(Read(Path("m.csv")), std::string(kHeader) + "\n" + c + "\n" + b + "\n" + a + "\n");
+  const std::string md = Read(Path("m.md"));
+  EXPECT_NE(md.find("| lbfgs-smooth | yes | 2 | 1 | 0.01 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("1 runs ended with an error"), std::string::npos) << md;
+}
+
 TEST_F(BenchCli, BaselinesAddTheirRows) {
   const Result r = Run("bench " + Data() + " --baselines --shapes egg --max-time 2 -q -o '" +
                        Path("b.csv") + "'");

@@ -355,7 +355,7 @@ class EpigraphFit : public ::testing::TestWithParam<std::string> {};
 TEST_P(EpigraphFit, FitDispatchesAndImprovesOnTheIdentity) {
   const Eigen::Matrix2Xd sketch = TestEllipse();
   FitOptions options;
-  options.solver = GetParam();
+  ASSERT_TRUE(StringToSolver(GetParam(), &options.solver));
   options.architecture = SmallArchitecture();
   options.sketch_samples = 64;
   options.cycle_samples = 64;
@@ -363,7 +363,7 @@ TEST_P(EpigraphFit, FitDispatchesAndImprovesOnTheIdentity) {
   options.max_iterations = 80;
   options.max_time_in_seconds = 30.0;
   FitSummary summary;
-  Fit(sketch, options, &summary);
+  Fit(SurfaceSketch::Prepare(sketch), options, &summary);
   SCOPED_TRACE(summary.BriefReport() + " | " + summary.message);
   EXPECT_TRUE(summary.IsSolutionUsable());
   EXPECT_EQ(summary.solver, GetParam());

@@ -1,5 +1,6 @@
 // Fit: every backend on simple shapes, scale/translation/mirror invariance, refusals and failures
 // through the library and the CLI.
+#include "sddt/evaluation.hpp"
 #include "sddt/fit.hpp"
 
 #include <cmath>
@@ -13,6 +14,7 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "sddt/error.hpp"
 #include "sddt/sketch.hpp"
@@ -25,10 +27,21 @@ namespace {
 using testing::Ellipse;
 using testing::RoundedSquare;
 
+// The fit of a sketch validated with the default admissibility options.
+Model FitPoints(const Eigen::Matrix2Xd& points, const FitOptions& options, FitSummary* summary) {
+  return Fit(SurfaceSketch::Prepare(points), options, summary);
+}
+
+Solver SolverNamed(const std::string& name) {
+  Solver solver = Solver::kDefault;
+  EXPECT_TRUE(StringToSolver(name, &solver)) << name;
+  return solver;
+}
+
 // Small networks and budgets: the tests check that each backend works, the benchmarks how well.
 FitOptions SmallOptions(const std::string& solver) {
   FitOptions o;
-  o.solver = solver;
+  o.solver = SolverNamed(solver);
   o.architecture.blocks = 3;
   o.architecture.width = 8;
   o.architecture.depth = 1;
@@ -57,7 +70,7 @@ TEST_P(FitBackends, ReachSmallHausdorffDistances) {
     FitOptions o = SmallOptions(c.solver);
     o.max_iterations = c.max_iterations;
     FitSummary summary;
-    const Model model = Fit(sketch, o, &summary);
+    const Model model = FitPoints(sketch, o, &summary);
     ASSERT_TRUE(summary.IsSolutionUsable()) << name << ": " << summary.FullReport();
     EXPECT_LT(summary.hausdorff_normalised, c.target) << name << ": " << summary.FullReport();
     // The summary's value is the independent evaluation's.
@@ -86,9 +99,9 @@ TEST(Fit, ScaleAndTranslationDoNotChangeTheResult) {
   FitOptions o = SmallOptions("lbfgs-smooth");
   o.max_iterations = 150;
   FitSummary a, b;
-  Fit(unit, o, &a);
+  FitPoints(unit, o, &a);
   const Eigen::Matrix2Xd moved = (unit * 1e-3).colwise() + Eigen::Vector2d(10.0, -3.0);
-  Fit(moved, o, &b);
+  FitPoints(moved, o, &b);
   // Both runs solve the same normalised problem up to rounding of the input (1e-16 relative);
   // 150 LBFGS iterations on a non-convex problem amplify that, so equal to a few percent, not bits.
   EXPECT_NEAR(a.hausdorff_normalised, b.hausdorff_normalised, 0.05 * a.hausdorff_normalised);
@@ -105,8 +118,8 @@ TEST(Fit, PixelsAndMetresReachTheSameNormalisedAccuracy) {
   FitOptions o = SmallOptions("lbfgs-smooth");
   o.max_iterations = 300;
   FitSummary px, m;
-  Fit(pixels, o, &px);
-  Fit(metres, o, &m);
+  FitPoints(pixels, o, &px);
+  FitPoints(metres, o, &m);
   EXPECT_LT(px.hausdorff_normalised, 0.01);
   EXPECT_LT(m.hausdorff_normalised, 0.01);
   // Mirrored input is a different (mirror-image) problem for the network: close, not identical.
@@ -119,20 +132,23 @@ TEST(Fit, DeterministicForASeed) {
   o.max_iterations = 60;
   const Eigen::Matrix2Xd sketch = Ellipse(2.0, 1.0, 100);
   FitSummary a, b;
-  const Model ma = Fit(sketch, o, &a), mb = Fit(sketch, o, &b);
+  const Model ma = FitPoints(sketch, o, &a), mb = FitPoints(sketch, o, &b);
   EXPECT_EQ(ma.parameters, mb.parameters);
 }
 
 TEST(Fit, RefusesInadmissibleSketchesAndBadOptions) {
   FitOptions o = SmallOptions("lbfgs-smooth");
   FitSummary summary;
-  EXPECT_THROW(Fit(testing::FigureEight(100), o, &summary), InadmissibleSketch);
+  EXPECT_THROW(FitPoints(testing::FigureEight(100), o, &summary), InadmissibleSketch);
   EXPECT_EQ(summary.iterations, -1);  // no solver ran
-  o.solver = "gradient-descent";
-  EXPECT_THROW(Fit(Ellipse(2.0, 1.0, 50), o, &summary), InputError);
+  Solver solver = Solver::kAdam;
+  EXPECT_FALSE(StringToSolver("gradient-descent", &solver));
+  EXPECT_EQ(solver, Solver::kAdam);  // untouched
+  o.architecture.blocks = 0;
+  EXPECT_THROW(FitPoints(Ellipse(2.0, 1.0, 50), o, &summary), InputError);
   std::string why;
   EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("unknown solver"), std::string::npos);
+  EXPECT_NE(why.find("architecture"), std::string::npos);
 }
 
 // rho = perimeter / bbox diagonal: pi / sqrt(2) for a circle, so the least samples and the default
@@ -170,7 +186,7 @@ TEST(Fit, SizeGrowsWithTheSketchsComplexityAndNotWithItsScale) {
   small.sketch_samples = 0;
   small.cycle_samples = 0;
   small.max_iterations = 20;
-  Fit(Ellipse(2.0, 1.0, 200), small, &summary);
+  FitPoints(Ellipse(2.0, 1.0, 200), small, &summary);
   EXPECT_EQ(summary.sketch_samples, 256);
   EXPECT_EQ(summary.cycle_samples, 256);
   EXPECT_GT(summary.complexity, 2.0);
@@ -196,7 +212,7 @@ TEST(Fit, CoarseToFineStartFitsAsWellAsThePlainOne) {
     FitOptions o = SmallOptions("lbfgs-smooth");
     if (!coarse) o.coarse_to_fine.clear();
     FitSummary summary;
-    const Model model = Fit(sketch, o, &summary);
+    const Model model = FitPoints(sketch, o, &summary);
     ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
     EXPECT_LT(summary.hausdorff_normalised, 0.02) << (coarse ? "coarse" : "plain");
     // The summary's value is exact to about 1e-5 of the sketch's mean radius, the evaluation's to
@@ -266,6 +282,131 @@ TEST_F(FitCli, AFailedSolverLeavesNoModel) {
 TEST_F(FitCli, UsageErrorsExitTwo) {
   EXPECT_EQ(Run("fit"), 2);
   EXPECT_EQ(Run("fit x.csv -o m.json --blocks 0"), 2);
+}
+
+// One validation: `sddt fit` refuses exactly what `sddt validate` refuses, for every --max-gap,
+// on an open stroke (a 15 % gap) and on a polygon closed explicitly (its first point repeated).
+TEST_F(FitCli, FitAndValidateAgreeForEveryMaxGap) {
+  const Eigen::Matrix2Xd ellipse = Ellipse(3.0, 2.0, 200);
+  const Eigen::Matrix2Xd open = ellipse.leftCols(170);  // 30 of 200 sides missing: a 15 % gap
+  Eigen::Matrix2Xd closed(2, 41);
+  closed.leftCols(40) = Ellipse(3.0, 2.0, 40);
+  closed.col(40) = closed.col(0);
+  WriteSketchCsv(open, Path("open.csv"));
+  WriteSketchCsv(closed, Path("closed.csv"));
+  const std::string small_fit =
+      " --solver lbfgs-smooth --blocks 2 --width 4 --depth 1 --fourier 1 --samples 32 "
+      "--cycle-samples 32 --max-iterations 3 -q -o " + Path("model.json");
+  int accepted = 0, refused = 0;
+  for (const char* sketch : {"open.csv", "closed.csv"}) {
+    for (const char* gap : {"0.01", "0.05", "0.1", "0.2", "0.3", "0.5"}) {
+      const std::string args = Path(sketch) + " --max-gap " + gap;
+      const int validate = Run("validate " + args);
+      ASSERT_TRUE(validate == 0 || validate == 3) << Read("stderr");
+      std::filesystem::remove(Path("model.json"));
+      const int fit = Run("fit " + args + small_fit);
+      EXPECT_EQ(fit, validate) << sketch << " --max-gap " << gap << ": " << Read("stderr");
+      EXPECT_EQ(std::filesystem::exists(Path("model.json")), validate == 0) << sketch << " " << gap;
+      (validate == 0 ? accepted : refused) += 1;
+    }
+  }
+  // The cases cover both verdicts (the open stroke is refused below a 15 % gap).
+  EXPECT_GT(accepted, 0);
+  EXPECT_GT(refused, 0);
+}
+
+TEST(Fit, TheModelCarriesTheSketchsSurfaceFrame) {
+  Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
+  X_WS.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  X_WS.translation() << 0.5, -1.0, 2.0;
+  FitOptions o = SmallOptions("lbfgs-smooth");
+  o.max_iterations = 5;
+  FitSummary summary;
+  const Model model = Fit(SurfaceSketch::Prepare(Ellipse(2.0, 1.0, 80), X_WS), o, &summary);
+  EXPECT_TRUE(model.X_WS.isApprox(X_WS, 1e-15));
+}
+
+TEST(Fit, TheProgressCallbackStopsTheFit) {
+  FitOptions o = SmallOptions("lbfgs-smooth");
+  o.max_iterations = 1000;
+  int calls = 0;
+  o.progress = [&calls](const FitIteration&) {
+    return ++calls >= 3 ? CallbackReturn::kStop : CallbackReturn::kContinue;
+  };
+  FitSummary summary;
+  const Model model = FitPoints(Ellipse(2.0, 1.0, 80), o, &summary);
+  EXPECT_EQ(summary.termination, FitTermination::kUserStopped) << summary.FullReport();
+  EXPECT_TRUE(summary.IsSolutionUsable());
+  EXPECT_TRUE(model.parameters.allFinite());
+  // Stopped at the next check: a few more rows at most, far from the 1000 allowed.
+  EXPECT_LT(summary.log.size(), 20u);
+  EXPECT_GT(summary.hausdorff, 0.0);
+}
+
+TEST(Fit, EverySolverNameRoundTripsAndEveryAvailableSolverRuns) {
+  for (Solver solver : AllSolvers()) {
+    Solver parsed = Solver::kDefault;
+    ASSERT_TRUE(StringToSolver(ToString(solver), &parsed)) << ToString(solver);
+    EXPECT_EQ(parsed, solver);
+    if (!IsAvailable(solver)) continue;
+    FitOptions o = SmallOptions(ToString(solver));
+    o.max_iterations = 4;
+    o.active_constraints = 16;
+    FitSummary summary;
+    FitPoints(Ellipse(2.0, 1.0, 60), o, &summary);
+    EXPECT_TRUE(summary.IsSolutionUsable()) << ToString(solver) << ": " << summary.FullReport();
+    EXPECT_EQ(summary.solver, ToString(solver));
+  }
+  EXPECT_NE(AvailableSolverNames().find("smooth+mma"), std::string::npos);
+}
+
+// A fit stopped after 5 evaluations is still near the base circle: poor, with its reasons; a
+// warning without --strict (the model is written), exit 4 and no model with it.
+TEST_F(FitCli, ATruncatedFitIsPoorAndStrictRefusesIt) {
+  WriteSketchCsv(RoundedSquare(1.0, 0.1, 200), Path("square.csv"));
+  const std::string args = "fit " + Path("square.csv") +
+                           " --blocks 2 --width 4 --depth 1 --fourier 1 --max-iterations 5 -q"
+                           " --summary " + Path("summary.json") + " -o " + Path("model.json");
+  ASSERT_EQ(Run(args), 0) << Read("stderr");
+  EXPECT_TRUE(std::filesystem::exists(Path("model.json")));
+  EXPECT_NE(Read("stderr").find("warning: poor fit"), std::string::npos) << Read("stderr");
+  const nlohmann::json summary = nlohmann::json::parse(Read("summary.json"));
+  EXPECT_EQ(summary["verdict"], "poor");
+  EXPECT_FALSE(summary["verdict_reasons"].empty());
+  EXPECT_GT(summary["hausdorff_normalised"].get<double>(), 0.01);
+  // eval agrees with the summary.
+  ASSERT_EQ(Run("eval " + Path("model.json") + " " + Path("square.csv") + " --json"), 0);
+  EXPECT_EQ(nlohmann::json::parse(Read("stdout"))["verdict"], "poor");
+  std::filesystem::remove(Path("model.json"));
+  EXPECT_EQ(Run(args + " --strict"), 4) << Read("stderr");
+  EXPECT_FALSE(std::filesystem::exists(Path("model.json")));
+  // A loose enough tolerance is met by the same fit's H, but not its other criteria necessarily:
+  // the verdict follows --tolerance for H.
+  ASSERT_EQ(Run(args + " --tolerance 0.9"), 0);
+  const nlohmann::json loose = nlohmann::json::parse(Read("summary.json"));
+  for (const auto& reason : loose["verdict_reasons"]) {
+    EXPECT_EQ(reason.get<std::string>().find("above the tolerance"), std::string::npos) << reason;
+  }
+}
+
+TEST(Verdict, EachCriterionFailsOnItsOwn) {
+  CycleEvaluation e;
+  e.hausdorff_normalised = 0.005;
+  e.length_ratio = 1.02;
+  e.max_condition = 10.0;
+  EXPECT_EQ(JudgeCycle(e).verdict, FitVerdict::kGood);
+  EXPECT_TRUE(JudgeCycle(e).reasons.empty());
+  CycleEvaluation far = e, long_cycle = e, short_cycle = e, folded = e, nan = e;
+  far.hausdorff_normalised = 0.02;
+  long_cycle.length_ratio = 1.3;
+  short_cycle.length_ratio = 0.85;
+  folded.max_condition = 1e6;
+  nan.hausdorff_normalised = std::nan("");
+  for (const CycleEvaluation& bad : {far, long_cycle, short_cycle, folded, nan}) {
+    const Verdict v = JudgeCycle(bad);
+    EXPECT_EQ(v.verdict, FitVerdict::kPoor);
+    EXPECT_EQ(v.reasons.size(), 1u);
+  }
 }
 
 }  // namespace

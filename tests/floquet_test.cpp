@@ -1,5 +1,7 @@
 // The stability certificate: the numerically computed Floquet multipliers of a learned cycle
-// equal the base system's analytic ones, for the identity and for random-weight INNs.
+// equal the base system's analytic ones, for the identity and for random-weight INNs. With the
+// policy's exact Jacobian in the variational equation only RK4's error is left (~1e-11 at the
+// default 4000 steps); central differences of the velocity left ~1e-9, which these bounds refuse.
 #include "sddt/floquet.hpp"
 
 #include <cmath>
@@ -14,7 +16,7 @@ namespace {
 Model RandomModel(std::uint64_t seed, const InnArchitecture& arch, double output_scale) {
   Model model = Model::Identity(2.5, Eigen::Vector2d(-1.0, 3.0), arch);
   CouplingInn inn(arch);
-  inn.Initialize(seed, output_scale);
+  inn.Initialise(seed, output_scale);
   model.parameters = inn.parameters();
   return model;
 }
@@ -32,10 +34,10 @@ TEST(Floquet, IdentityModelHasTheBaseMultipliers) {
   const FloquetReport report = ComputeFloquet(policy);
   EXPECT_TRUE(report.consistent) << report.ToText();
   EXPECT_NEAR(report.period, 2.0 * M_PI, 1e-15);
-  EXPECT_NEAR(report.numerical[0], 1.0, 1e-8);
-  EXPECT_NEAR(report.numerical[1], std::exp(-2.0 * M_PI), 1e-9);  // alpha = 1
-  EXPECT_NEAR(report.numerical[2], std::exp(-4.0 * M_PI), 1e-9);  // mu = 1
-  EXPECT_LT(report.max_exponent_error, 1e-6);
+  EXPECT_NEAR(report.numerical[0], 1.0, 1e-12);
+  EXPECT_NEAR(report.numerical[1], std::exp(-2.0 * M_PI), 1e-12);  // alpha = 1
+  EXPECT_NEAR(report.numerical[2], std::exp(-4.0 * M_PI), 1e-12);  // mu = 1
+  EXPECT_LT(report.max_exponent_error, 1e-12);
   EXPECT_LT(report.closure_error, 1e-9);
   EXPECT_NE(report.ToText().find("verdict: consistent"), std::string::npos);
 }
@@ -65,8 +67,8 @@ TEST_P(FloquetRandom, RandomWeightModelMatchesTheAnalyticMultipliers) {
 
   const FloquetReport report = ComputeFloquet(policy, 1e-4);
   EXPECT_TRUE(report.consistent) << report.ToText();
-  EXPECT_LT(report.max_abs_error, 1e-4) << report.ToText();
-  EXPECT_LT(report.max_exponent_error, 1e-4) << report.ToText();
+  EXPECT_LT(report.max_abs_error, 2e-10) << report.ToText();
+  EXPECT_LT(report.max_exponent_error, 2e-10) << report.ToText();
   EXPECT_LT(report.closure_error, 1e-6);
   const double T = 2.0 * M_PI / c.angular_speed;
   EXPECT_NEAR(report.period, T, 1e-14);
@@ -106,9 +108,6 @@ TEST(Floquet, RejectsBadOptions) {
   EXPECT_THROW(ComputeFloquet(policy, 0.0), InputError);
   FloquetOptions options;
   options.steps_per_period = 2;
-  EXPECT_THROW(ComputeFloquet(policy, 1e-4, options), InputError);
-  options = FloquetOptions();
-  options.relative_step = -1.0;
   EXPECT_THROW(ComputeFloquet(policy, 1e-4, options), InputError);
 }
 

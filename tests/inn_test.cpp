@@ -36,7 +36,7 @@ class InnProperties : public ::testing::TestWithParam<InnCase> {
     inn_ = CouplingInn(GetParam().architecture, 7);
     // Large output weights make a strongly non-linear map (the clamp keeps it invertible);
     // Fourier subnets need less to reach Jacobian entries of the order of 10.
-    inn_.Initialize(11, GetParam().output_scale);
+    inn_.Initialise(11, GetParam().output_scale);
   }
   Eigen::Matrix2Xd RandomPoints(int n, double scale, unsigned seed = 3) const {
     std::mt19937 rng(seed);
@@ -121,6 +121,72 @@ TEST_P(InnProperties, SinglePointPathsMatchBatches) {
     EXPECT_LT((yq - y.col(k)).norm(), 1e-12 * std::max(1.0, y.col(k).norm()));
     EXPECT_LT((Jq - Jp).norm(), 1e-10 * Jp.norm());
   }
+}
+
+// The inverse's own Jacobian dy/dx against central differences of the inverse, and the inverse
+// of dx/dy.
+TEST_P(InnProperties, InverseJacobianMatchesFiniteDifferences) {
+  const Eigen::Matrix2Xd x = RandomPoints(20, 2.0, 41);
+  InnWorkspace ws = inn_.MakeWorkspace();
+  const double h = 1e-6;
+  for (int k = 0; k < x.cols(); ++k) {
+    Eigen::Vector2d y;
+    Eigen::Matrix2d J_x_y, J_y_x;
+    inn_.InverseWithJacobian(x.col(k), &y, &J_x_y, ws, nullptr, &J_y_x);
+    Eigen::Matrix2d fd;
+    for (int d = 0; d < 2; ++d) {
+      Eigen::Vector2d yp, ym;
+      inn_.InverseWithJacobian(x.col(k) + h * Eigen::Vector2d::Unit(d), &yp, nullptr, ws);
+      inn_.InverseWithJacobian(x.col(k) - h * Eigen::Vector2d::Unit(d), &ym, nullptr, ws);
+      fd.col(d) = (yp - ym) / (2 * h);
+    }
+    EXPECT_LT((J_y_x - fd).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, fd.cwiseAbs().maxCoeff()))
+        << "point " << k;
+    EXPECT_LT((J_y_x * J_x_y - Eigen::Matrix2d::Identity()).cwiseAbs().maxCoeff(),
+              1e-12 * J_y_x.norm() * J_x_y.norm())
+        << "point " << k;
+  }
+}
+
+// Second derivatives of F (forward and from the inverse's output end) against central differences
+// of the exact Jacobian, and symmetric.
+TEST_P(InnProperties, SecondDerivativesMatchFiniteDifferencesOfTheJacobian) {
+  const Eigen::Matrix2Xd y = RandomPoints(20, 1.5, 31);
+  InnWorkspace ws = inn_.MakeWorkspace();
+  const double h = 1e-6;  // the Fourier maps curve on a scale of 1e-3
+  double largest = 0.0;
+  for (int k = 0; k < y.cols(); ++k) {
+    Hessians2 H, H_inv;
+    Eigen::Matrix2d J, J_with_H;
+    const Eigen::Vector2d x = inn_.ForwardPoint(y.col(k), &J, ws);
+    EXPECT_EQ(inn_.ForwardPoint(y.col(k), &J_with_H, ws, &H), x);
+    EXPECT_LT((J_with_H - J).norm(), 1e-14 * J.norm());
+    Eigen::Vector2d y_back;
+    inn_.InverseWithJacobian(x, &y_back, nullptr, ws, &H_inv);
+    // fd[i](l, d) = d J(i, l) / dy_d = d^2 x_i / dy_l dy_d.
+    // Fourth-order stencil: the Fourier maps are curved enough for h^2 errors to show.
+    auto jacobian = [&](const Eigen::Vector2d& q) {
+      Eigen::Matrix2d Jq;
+      inn_.ForwardPoint(q, &Jq, ws);
+      return Jq;
+    };
+    Hessians2 fd;
+    for (int d = 0; d < 2; ++d) {
+      const Eigen::Vector2d dy = h * Eigen::Vector2d::Unit(d);
+      const Eigen::Matrix2d dJ = (8.0 * (jacobian(y.col(k) + dy) - jacobian(y.col(k) - dy)) -
+                                  (jacobian(y.col(k) + 2.0 * dy) - jacobian(y.col(k) - 2.0 * dy))) /
+                                 (12.0 * h);
+      for (int i = 0; i < 2; ++i) fd[i].col(d) = dJ.row(i).transpose();
+    }
+    for (int i = 0; i < 2; ++i) {
+      const double scale = std::max(1.0, fd[i].cwiseAbs().maxCoeff());
+      largest = std::max(largest, fd[i].cwiseAbs().maxCoeff());
+      EXPECT_LT((H[i] - fd[i]).cwiseAbs().maxCoeff(), 1e-6 * scale) << "point " << k;
+      EXPECT_LT((H_inv[i] - H[i]).cwiseAbs().maxCoeff(), 1e-10 * scale) << "point " << k;
+      EXPECT_NEAR(H[i](0, 1), H[i](1, 0), 1e-14 * scale);
+    }
+  }
+  EXPECT_GT(largest, 1.0) << "the random map should be curved";
 }
 
 TEST_P(InnProperties, ParameterJacobianMatchesFiniteDifferences) {
@@ -292,9 +358,9 @@ TEST(InnArchitecture, CountsAndValidation) {
 
 TEST(Inn, InitialisationIsDeterministicForASeed) {
   CouplingInn a(InnArchitecture(), 3), b(InnArchitecture(), 3), c(InnArchitecture(), 4);
-  a.Initialize(42, 0.1);
-  b.Initialize(42, 0.1);
-  c.Initialize(43, 0.1);
+  a.Initialise(42, 0.1);
+  b.Initialise(42, 0.1);
+  c.Initialise(43, 0.1);
   EXPECT_EQ(a.parameters(), b.parameters());
   EXPECT_NE(a.parameters(), c.parameters());
 }

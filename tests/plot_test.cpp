@@ -18,6 +18,7 @@
 #include "sddt/admissibility.hpp"
 #include "sddt/base_system.hpp"
 #include "sddt/error.hpp"
+#include "sddt/evaluation.hpp"
 #include "sddt/fit.hpp"
 #include "sddt/policy.hpp"
 #include "sddt/sketch.hpp"
@@ -307,7 +308,7 @@ TEST(RenderPlot, EveryKindRendersForAFittedModel) {
   fit.max_time_in_seconds = 5;
   FitSummary summary;
   const Eigen::Matrix2Xd sketch = testing::RoundedSquare(1.0, 0.4, 120);
-  const Model model = Fit(sketch, fit, &summary);
+  const Model model = Fit(SurfaceSketch::Prepare(sketch), fit, &summary);
   ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
   for (PlotKind kind : kKinds) {
     const int w = kind == PlotKind::kAll ? 900 : 400, h = kind == PlotKind::kAll ? 600 : 400;

@@ -1,6 +1,7 @@
 // The learned policy: its definition f(F(y)) = J_F(y) g(y), the identity model, batched vs
-// single-point paths, world vs surface frame, the learned limit cycle, and that the single-point
-// query allocates nothing.
+// single-point paths, world vs surface frame, the learned limit cycle, the exact Jacobian against
+// finite differences, workspace compatibility, and that the single-point query (with or without
+// the Jacobian) allocates nothing.
 //
 // Allocation checks: EIGEN_RUNTIME_NO_MALLOC (defined before Eigen is included) catches Eigen
 // allocations inlined into this file. The library itself is compiled without it (and eigen_assert
@@ -12,6 +13,7 @@
 
 #include "sddt/policy.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -66,7 +68,7 @@ Model RandomModel(std::uint64_t seed, const InnArchitecture& arch = SmallArchite
                   double output_scale = 0.3) {
   Model model = Model::Identity(1.5, Eigen::Vector2d(0.5, -0.2), arch);
   CouplingInn inn(arch);
-  inn.Initialize(seed, output_scale);
+  inn.Initialise(seed, output_scale);
   model.parameters = inn.parameters();
   model.base.mu = 0.7;
   model.base.alpha = 1.3;
@@ -197,6 +199,158 @@ TEST(Policy, FiniteFarFromTheCycle) {
   }
 }
 
+// Fourth-order central differences of a 3D field, column i = d field / d p_i: the random Fourier
+// models are curved enough that the second-order stencil's h^2 error would dominate.
+template <typename Field>
+Eigen::Matrix3d CentralDifferences(const Field& field, const Eigen::Vector3d& p, double h) {
+  Eigen::Matrix3d fd;
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector3d dp = h * Eigen::Vector3d::Unit(i);
+    fd.col(i) = (8.0 * (field(p + dp) - field(p - dp)) - (field(p + 2.0 * dp) - field(p - 2.0 * dp))) /
+                (12.0 * h);
+  }
+  return fd;
+}
+
+TEST(Policy, IdentityModelJacobianIsTheBaseSystemJacobian) {
+  const Policy policy(Model::Identity(2.0, Eigen::Vector2d(1.0, 1.0)));
+  PolicyWorkspace ws = policy.MakeWorkspace();
+  const Eigen::Matrix3Xd p = RandomPoints(50, 4.0, 11);
+  for (int k = 0; k < p.cols(); ++k) {
+    const Eigen::Vector3d u = policy.SurfaceToNormalised(p.col(k));
+    const Eigen::Matrix2d Dg = policy.base().PlanarJacobian(Eigen::Vector2d(u.x(), u.z()));
+    Eigen::Matrix3d expected;
+    expected << Dg(0, 0), 0.0, Dg(0, 1), 0.0, -1.0, 0.0, Dg(1, 0), 0.0, Dg(1, 1);
+    Eigen::Matrix3d J;
+    policy.Velocity(p.col(k), ws, &J);
+    EXPECT_LT((J - expected).cwiseAbs().maxCoeff(), 1e-13 * (1 + expected.norm())) << k;
+  }
+}
+
+struct JacobianCase {
+  const char* name;
+  InnArchitecture architecture;
+  double output_scale;
+};
+
+InnArchitecture Arch(int blocks, int width, int depth, int fourier, Activation activation) {
+  InnArchitecture a;
+  a.blocks = blocks;
+  a.width = width;
+  a.depth = depth;
+  a.fourier_frequencies = fourier;
+  a.activation = activation;
+  return a;
+}
+
+class PolicyJacobian : public ::testing::TestWithParam<JacobianCase> {};
+
+// Df against central differences in all three frames, on a strongly bent random-weight model. The
+// tolerance is far below the size of either term of d/dy (J_F g) = (d/dy J_F) g + J_F Dg: dropping
+// one (checked below) misses by orders of magnitude more than it allows.
+TEST_P(PolicyJacobian, MatchesCentralDifferencesInEveryFrame) {
+  Model model = RandomModel(21, GetParam().architecture, GetParam().output_scale);
+  std::mt19937 rng(13);
+  std::normal_distribution<double> normal;
+  model.X_WS = Eigen::Isometry3d::Identity();
+  model.X_WS.linear() =
+      Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng)).normalized()
+          .toRotationMatrix();
+  model.X_WS.translation() = Eigen::Vector3d(1.0, -0.5, 2.0);
+  const Policy policy(model);
+  PolicyWorkspace ws = policy.MakeWorkspace();
+  InnWorkspace inn_ws = policy.inn().MakeWorkspace();
+  const double scale = model.normalisation.scale;
+  // Points around the learned cycle (normalised radius <~ 1.5) and off the surface.
+  const Eigen::Matrix3Xd u = RandomPoints(40, 1.5, 12);
+  const double h = 1e-4;  // normalised units
+  double worst_without_curvature = 0.0, worst_without_base = 0.0, largest = 0.0;
+  for (int k = 0; k < u.cols(); ++k) {
+    const Eigen::Vector3d u_k = u.col(k);
+    auto tolerance = [](const Eigen::Matrix3d& fd) {
+      return 1e-6 * std::max(1.0, fd.cwiseAbs().maxCoeff());
+    };
+    // Normalised coordinates.
+    Eigen::Matrix3d J_u;
+    const Eigen::Vector3d v_u = policy.NormalisedVelocity(u_k, ws, &J_u);
+    EXPECT_EQ(v_u, policy.NormalisedVelocity(u_k, ws)) << "the Jacobian changed the velocity";
+    const Eigen::Matrix3d fd_u = CentralDifferences(
+        [&](const Eigen::Vector3d& q) { return policy.NormalisedVelocity(q, ws); }, u_k, h);
+    EXPECT_LT((J_u - fd_u).cwiseAbs().maxCoeff(), tolerance(fd_u)) << "point " << k;
+    largest = std::max(largest, fd_u.cwiseAbs().maxCoeff());
+
+    // Surface frame, sketch units.
+    const Eigen::Vector3d p_S = policy.NormalisedToSurface(u_k);
+    Eigen::Matrix3d J_S;
+    policy.Velocity(p_S, ws, &J_S);
+    const Eigen::Matrix3d fd_S = CentralDifferences(
+        [&](const Eigen::Vector3d& q) { return policy.Velocity(q, ws); }, p_S, h * scale);
+    EXPECT_LT((J_S - fd_S).cwiseAbs().maxCoeff(), tolerance(fd_S)) << "point " << k;
+
+    // World frame.
+    const Eigen::Vector3d p_W = model.X_WS * p_S;
+    Eigen::Matrix3d J_W;
+    policy.VelocityWorld(p_W, ws, &J_W);
+    const Eigen::Matrix3d fd_W = CentralDifferences(
+        [&](const Eigen::Vector3d& q) { return policy.VelocityWorld(q, ws); }, p_W, h * scale);
+    EXPECT_LT((J_W - fd_W).cwiseAbs().maxCoeff(), tolerance(fd_W)) << "point " << k;
+
+    // The two terms of the planar Jacobian, each alone, are far from the differences.
+    Eigen::Vector2d y;
+    Eigen::Matrix2d J_F, J_F_inv;
+    Hessians2 H;
+    policy.inn().InverseWithJacobian(Eigen::Vector2d(u_k.x(), u_k.z()), &y, &J_F, inn_ws, &H,
+                                     &J_F_inv);
+    const Eigen::Matrix2d curvature_term =
+        JacobianTimesVectorDerivative(H, policy.base().PlanarVelocity(y)) * J_F_inv;
+    const Eigen::Matrix2d base_term = J_F * policy.base().PlanarJacobian(y) * J_F_inv;
+    Eigen::Matrix2d fd_planar;
+    fd_planar << fd_u(0, 0), fd_u(0, 2), fd_u(2, 0), fd_u(2, 2);
+    worst_without_curvature = std::max(
+        worst_without_curvature, (base_term - fd_planar).cwiseAbs().maxCoeff() / tolerance(fd_u));
+    worst_without_base = std::max(
+        worst_without_base, (curvature_term - fd_planar).cwiseAbs().maxCoeff() / tolerance(fd_u));
+  }
+  EXPECT_GT(largest, 3.0) << "the random model should have a Jacobian well away from the base's";
+  EXPECT_GT(worst_without_curvature, 1e3) << "the test would pass without d/dy J_F";
+  EXPECT_GT(worst_without_base, 1e3) << "the test would pass without J_F Dg";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Architectures, PolicyJacobian,
+    ::testing::Values(JacobianCase{"tanh_plain", Arch(3, 8, 1, 0, Activation::kTanh), 0.4},
+                      JacobianCase{"tanh_deep", Arch(4, 6, 3, 0, Activation::kTanh), 0.4},
+                      JacobianCase{"silu_fourier", Arch(3, 8, 2, 4, Activation::kSilu), 0.15},
+                      JacobianCase{"silu_plain", Arch(4, 16, 2, 0, Activation::kSilu), 0.3},
+                      JacobianCase{"default", InnArchitecture(), 0.1}),
+    [](const ::testing::TestParamInfo<JacobianCase>& param_info) {
+      return std::string(param_info.param.name);
+    });
+
+TEST(Policy, WorkspaceCompatibility) {
+  const Policy policy(RandomModel(12));
+  EXPECT_TRUE(policy.IsCompatible(policy.MakeWorkspace()));
+  // The same shape from another seed and another number of blocks: the same scratch.
+  InnArchitecture more_blocks = SmallArchitecture();
+  more_blocks.blocks = 7;
+  EXPECT_TRUE(policy.IsCompatible(Policy(RandomModel(13, more_blocks)).MakeWorkspace()));
+  // Another width, depth or feature count is refused, and so is an empty workspace.
+  for (int change = 0; change < 3; ++change) {
+    InnArchitecture other = SmallArchitecture();
+    if (change == 0) other.width += 1;
+    if (change == 1) other.depth += 1;
+    if (change == 2) other.fourier_frequencies += 1;
+    const Policy different(RandomModel(14, other));
+    EXPECT_FALSE(policy.IsCompatible(different.MakeWorkspace())) << change;
+    EXPECT_FALSE(different.IsCompatible(policy.MakeWorkspace())) << change;
+  }
+  EXPECT_FALSE(policy.IsCompatible(PolicyWorkspace{}));
+  // A workspace resized by hand after it was made is refused too.
+  PolicyWorkspace tampered = policy.MakeWorkspace();
+  tampered.inn.post.back().resize(3);
+  EXPECT_FALSE(policy.IsCompatible(tampered));
+}
+
 TEST(Policy, RejectsAnInvalidModel) {
   Model model = Model::Identity(1.0);
   model.parameters.conservativeResize(model.parameters.size() - 1);
@@ -214,7 +368,12 @@ TEST(Policy, SinglePointVelocityAllocatesNothing) {
   PolicyWorkspace ws = policy.MakeWorkspace();
   const Eigen::Vector3d p(0.4, 0.2, -0.9);
   Eigen::Vector3d v_S = Eigen::Vector3d::Zero(), v_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_J = Eigen::Vector3d::Zero(), v_WJ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d J_S = Eigen::Matrix3d::Zero(), J_W = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d J_u = Eigen::Matrix3d::Zero();
   const Eigen::Vector3d v_expected = policy.Velocity(p, ws);
+  static_assert(noexcept(policy.Velocity(p, ws, &J_S)) && noexcept(policy.VelocityWorld(p, ws, &J_W)),
+                "the control-loop queries throw nothing, with or without the Jacobian");
   Eigen::internal::set_is_malloc_allowed(false);
 #if SDDT_COUNT_MALLOC
   const long before = g_heap_allocations.load();
@@ -223,6 +382,10 @@ TEST(Policy, SinglePointVelocityAllocatesNothing) {
   for (int i = 0; i < 10; ++i) {
     v_S = policy.Velocity(p, ws);
     v_W = policy.VelocityWorld(p, ws);
+    // The same queries with the Jacobian requested.
+    v_J = policy.Velocity(p, ws, &J_S);
+    v_WJ = policy.VelocityWorld(p, ws, &J_W);
+    policy.NormalisedVelocity(p, ws, &J_u);
   }
 #if SDDT_COUNT_MALLOC
   g_count_heap = false;
@@ -230,7 +393,11 @@ TEST(Policy, SinglePointVelocityAllocatesNothing) {
 #endif
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_EQ(v_S, v_expected);
+  EXPECT_EQ(v_J, v_expected);
+  EXPECT_EQ(v_WJ, v_W);
   EXPECT_TRUE(v_W.allFinite());
+  EXPECT_TRUE(J_S.allFinite() && J_W.allFinite() && J_u.allFinite());
+  EXPECT_GT(J_S.norm(), 0.0);
 #if SDDT_COUNT_MALLOC
   EXPECT_EQ(allocations, 0) << "Policy::Velocity allocated on the heap";
   // The counter works: a dynamic Eigen vector does allocate.

@@ -1,5 +1,5 @@
-// `sddt-bench`: the experiment harness (bench.cpp), run by `sddt bench` and `sddt bench-merge`
-// or directly as `sddt-bench bench ...` / `sddt-bench bench-merge ...`.
+// `sddt-bench`: the experiment harness (bench_command.cpp, merge_command.cpp), run by `sddt bench`
+// and `sddt bench-merge` or directly as `sddt-bench bench ...` / `sddt-bench bench-merge ...`.
 #include "command.hpp"
 
 int main(int argc, char** argv) {

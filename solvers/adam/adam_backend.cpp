@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "adam/adam.hpp"
 #include "backend.hpp"
 #include "sddt/constants.hpp"
 
@@ -44,8 +45,8 @@ BackendResult RunAdam(BackendContext& context, const Eigen::VectorXd& x0) {
   const int p = problem.num_parameters();
   const int m = setup.cycle_samples;
   const int iterations = options.max_iterations > 0 ? options.max_iterations : 5000;
-  // The paper's settings: learning rate 1e-3, default Adam moments.
-  const double lr = 1e-3, beta1 = 0.9, beta2 = 0.999, eps = 1e-8;
+  // The paper's settings: learning rate 1e-3, default Adam moments, no clipping.
+  const double lr = 1e-3;
 
   Eigen::Matrix2Xd base(2, m);
   for (int j = 0; j < m; ++j) base.col(j) << std::cos(kTwoPi * j / m), std::sin(kTwoPi * j / m);
@@ -54,7 +55,8 @@ BackendResult RunAdam(BackendContext& context, const Eigen::VectorXd& x0) {
 
   BackendResult result;
   result.x = x0;
-  Eigen::VectorXd theta = x0.head(p), m1 = Eigen::VectorXd::Zero(p), m2 = Eigen::VectorXd::Zero(p);
+  Eigen::VectorXd theta = x0.head(p);
+  Adam adam(p);
   Eigen::VectorXd best_theta = theta, grad, reg_grad;
   double best = std::numeric_limits<double>::infinity();
   Eigen::VectorXd x = x0;
@@ -77,10 +79,7 @@ BackendResult RunAdam(BackendContext& context, const Eigen::VectorXd& x0) {
     if (h.value > 0) g.col(h.cycle_index) = (cycle.col(h.cycle_index) - h.target) / h.value;
     inn.Backward(tape, g, &grad);
     grad += reg_grad;
-    m1 = beta1 * m1 + (1 - beta1) * grad;
-    m2 = beta2 * m2 + (1 - beta2) * grad.cwiseAbs2();
-    const double c1 = 1 - std::pow(beta1, it + 1), c2 = 1 - std::pow(beta2, it + 1);
-    theta -= lr * ((m1 / c1).array() / ((m2 / c2).array().sqrt() + eps)).matrix();
+    adam.Step(theta, grad, lr);
     if ((it + 1) % 25 == 0) context.Report("adam", loss, h.value * h.value);
   }
   result.x.head(p) = best_theta;

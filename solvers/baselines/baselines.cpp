@@ -1,5 +1,6 @@
 // The paper's two baselines: the Hausdorff-optimal base circle (NLopt derivative-free on the exact
-// polyline Hausdorff distance) and a Neural ODE trained by reverse mode through an unrolled RK4.
+// polyline Hausdorff distance, through solvers/nlopt) and a Neural ODE trained by reverse mode
+// through an unrolled RK4.
 #include "sddt/baselines.hpp"
 
 #include <algorithm>
@@ -8,8 +9,8 @@
 #include <limits>
 #include <random>
 
-#include <nlopt.hpp>
-
+#include "adam/adam.hpp"
+#include "nlopt/derivative_free.hpp"
 #include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 #include "sddt/polyline_distance.hpp"
@@ -36,6 +37,23 @@ Eigen::Matrix2Xd CirclePolyline(const Eigen::Vector2d& centre, double radius) {
     circle.col(i) = centre + radius * Eigen::Vector2d(std::cos(phi), std::sin(phi));
   }
   return circle;
+}
+
+// The base circle's local search is NLopt's (solvers/nlopt): a build without NLopt has none.
+void LocalSearch(const solvers::DerivativeFreeObjective& objective, std::vector<double>& x,
+                 const solvers::DerivativeFreeOptions& options) {
+#if SDDT_WITH_NLOPT
+  try {
+    solvers::MinimizeDerivativeFree(objective, x, options);
+  } catch (const Error& e) {
+    throw Error(std::string("FitBaseCircle: ") + e.what());
+  }
+#else
+  (void)objective, (void)x, (void)options;
+  throw InputError(
+      "FitBaseCircle: the base-circle baseline needs NLopt, and this sddt was built with "
+      "SDDT_WITH_NLOPT=OFF");
+#endif
 }
 
 void CheckSketch(const Eigen::Matrix2Xd& sketch, const char* who) {
@@ -113,33 +131,18 @@ BaseCircleResult FitBaseCircle(const Eigen::Matrix2Xd& sketch, const BaseCircleO
       HausdorffPolylines(CirclePolyline(Eigen::Vector2d::Zero(), 1.0), u, tolerance).value *
       n.scale;
 
-  const nlopt::algorithm algorithm =
-      options.algorithm == "sbplx" ? nlopt::LN_SBPLX : nlopt::LN_NELDERMEAD;
-  double best = std::numeric_limits<double>::infinity();
+  solvers::DerivativeFreeOptions search;
+  search.method = options.algorithm == "sbplx" ? solvers::DerivativeFreeMethod::kSubplex
+                                               : solvers::DerivativeFreeMethod::kNelderMead;
+  search.lower_bounds = {-1e3, -1e3, 1e-6};
+  search.upper_bounds = {1e3, 1e3, 1e3};
+  search.xtol_rel = options.relative_tolerance;
+  search.max_evaluations = std::max(10, options.max_evaluations / (options.restarts + 1));
   double step = 0.2;
   for (int round = 0; round <= options.restarts; ++round) {
-    nlopt::opt opt(algorithm, 3);
-    opt.set_lower_bounds({-1e3, -1e3, 1e-6});
-    opt.set_upper_bounds({1e3, 1e3, 1e3});
-    opt.set_initial_step({step, step, step});
-    opt.set_xtol_rel(options.relative_tolerance);
-    opt.set_maxeval(std::max(10, options.max_evaluations / (options.restarts + 1)));
-    opt.set_min_objective(
-        [](unsigned, const double* xs, double*, void* data) {
-          auto* f = static_cast<decltype(objective)*>(data);
-          return (*f)(std::vector<double>(xs, xs + 3));
-        },
-        &objective);
-    double value = 0.0;
-    try {
-      opt.optimize(x, value);
-    } catch (const nlopt::roundoff_limited&) {
-      value = objective(x);  // usable: the simplex collapsed on a kink
-    } catch (const std::runtime_error& e) {
-      throw Error(std::string("FitBaseCircle: NLopt failed: ") + e.what());
-    }
-    best = std::min(best, value);
-    step *= 0.25;  // restart with a smaller simplex around the best point
+    search.initial_step = {step, step, step};
+    LocalSearch(objective, x, search);  // x: the best point so far
+    step *= 0.25;                       // restart with a smaller simplex around it
   }
   result.centre = n.FromNormalised(Eigen::Vector2d(x[0], x[1]));
   result.radius = x[2] * n.scale;
@@ -357,26 +360,14 @@ bool NeuralOdeOptions::IsValid(std::string* why) const {
 
 namespace {
 
-// Adam with bias correction; the step is clipped in norm so a rare exploding rollout gradient
-// cannot throw the field far away.
-class Adam {
- public:
-  explicit Adam(Eigen::Index n) : m_(Eigen::VectorXd::Zero(n)), v_(Eigen::VectorXd::Zero(n)) {}
-  void Step(Eigen::VectorXd& x, Eigen::VectorXd g, double lr) {
-    const double norm = g.norm();
-    if (norm > kClip) g *= kClip / norm;
-    ++t_;
-    m_ = kBeta1 * m_ + (1.0 - kBeta1) * g;
-    v_ = kBeta2 * v_ + (1.0 - kBeta2) * g.cwiseAbs2();
-    const double c1 = 1.0 - std::pow(kBeta1, t_), c2 = 1.0 - std::pow(kBeta2, t_);
-    x.array() -= lr * (m_.array() / c1) / ((v_.array() / c2).sqrt() + 1e-8);
-  }
-
- private:
-  static constexpr double kBeta1 = 0.9, kBeta2 = 0.999, kClip = 10.0;
-  Eigen::VectorXd m_, v_;
-  int t_ = 0;
-};
+// The gradient is clipped in norm so a rare exploding rollout gradient cannot throw the field far
+// away; the learning rate multiplies before the division, as the committed results were computed.
+solvers::Adam MakeAdam(int n) {
+  solvers::AdamOptions options;
+  options.max_gradient_norm = 10.0;
+  options.rate_order = solvers::AdamRateOrder::kBeforeDivision;
+  return solvers::Adam(n, options);
+}
 
 }  // namespace
 
@@ -404,7 +395,7 @@ NeuralOde FitNeuralOde(const Eigen::Matrix2Xd& sketch, const NeuralOdeOptions& o
     velocity.col(i) = (targets.col((i + 1) % k) - targets.col((i + k - 1) % k)) / (2.0 * h);
   Eigen::VectorXd theta = ode.parameters();
   {
-    Adam adam(np);
+    solvers::Adam adam = MakeAdam(np);
     Eigen::VectorXd grad(np);
     for (int it = 0; it < options.pretrain_iterations; ++it) {
       if (Seconds(start) > 0.25 * options.max_time_in_seconds) break;
@@ -424,7 +415,7 @@ NeuralOde FitNeuralOde(const Eigen::Matrix2Xd& sketch, const NeuralOdeOptions& o
   s.initial_loss = loss;
   double best_loss = loss;
   Eigen::VectorXd best = theta;
-  Adam adam(np);
+  solvers::Adam adam = MakeAdam(np);
   const double decay =
       options.iterations > 1
           ? std::log(options.final_learning_rate / options.learning_rate) / (options.iterations - 1)
@@ -439,7 +430,7 @@ NeuralOde FitNeuralOde(const Eigen::Matrix2Xd& sketch, const NeuralOdeOptions& o
     if (!std::isfinite(loss)) {
       // Diverged: go back to the best parameters and carry on with a fresh optimiser state.
       theta = best;
-      adam = Adam(np);
+      adam = MakeAdam(np);
     } else {
       adam.Step(theta, grad, options.learning_rate * std::exp(decay * it));
     }

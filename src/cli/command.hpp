@@ -15,6 +15,7 @@ enum ExitCode : int {
   kExitFailure = 1,       // bad input, unreadable file, solver failure
   kExitUsage = 2,         // command-line usage error
   kExitInadmissible = 3,  // the sketch is not a simple closed curve
+  kExitPoorFit = 4,       // `fit --strict`: the fit's verdict is poor (no model written)
 };
 
 // A registered subcommand: the CLI11 subcommand and the action to run when it was selected. The

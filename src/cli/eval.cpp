@@ -9,7 +9,7 @@
 #include "command.hpp"
 #include "sketch_input.hpp"
 #include "sddt/admissibility.hpp"
-#include "sddt/fit.hpp"
+#include "sddt/evaluation.hpp"
 
 namespace sddt::cli {
 namespace {
@@ -18,6 +18,7 @@ Command SetupEval(CLI::App& app) {
   struct Options {
     std::string model, sketch, depth_mode = "plane";
     bool json = false;
+    VerdictOptions verdict;
   };
   auto o = std::make_shared<Options>();
   CLI::App* sub =
@@ -25,6 +26,10 @@ Command SetupEval(CLI::App& app) {
   sub->add_option("MODEL", o->model, "Model file")->required();
   sub->add_option("SKETCH", o->sketch, "Sketch, scene JSON or silhouette image")->required();
   sub->add_option("--depth-mode", o->depth_mode, "Scene input: plane | z | range")
+      ->capture_default_str();
+  sub->add_option("--tolerance", o->verdict.max_hausdorff_normalised,
+                  "Largest H, as a fraction of the bounding-box diagonal, of a good fit")
+      ->check(CLI::Range(1e-9, 1.0))
       ->capture_default_str();
   sub->add_flag("--json", o->json, "Print JSON");
   return {sub, [o]() {
@@ -34,6 +39,7 @@ Command SetupEval(CLI::App& app) {
             const AdmissibilityReport report = CheckAdmissibility(input.points);
             const Eigen::Matrix2Xd& sketch = report.admissible ? report.cleaned : input.points;
             const CycleEvaluation e = EvaluateCycle(model, sketch);
+            const Verdict verdict = JudgeCycle(e, o->verdict);
             if (o->json) {
               nlohmann::json j;
               j["hausdorff"] = e.hausdorff;
@@ -45,6 +51,12 @@ Command SetupEval(CLI::App& app) {
               j["bbox_diagonal"] = e.bbox_diagonal;
               j["cycle_samples"] = e.cycle_samples;
               j["sketch_admissible"] = report.admissible;
+              j["cycle_length"] = e.cycle_length;
+              j["sketch_length"] = e.sketch_length;
+              j["length_ratio"] = e.length_ratio;
+              j["max_condition"] = e.max_condition;
+              j["verdict"] = ToString(verdict.verdict);
+              j["verdict_reasons"] = verdict.reasons;
               std::cout << j.dump(2) << "\n";
             } else {
               std::cout << std::setprecision(6) << "Hausdorff distance  " << e.hausdorff << " ("
@@ -55,7 +67,13 @@ Command SetupEval(CLI::App& app) {
                         << "  witnesses         sketch (" << e.witness_sketch.x() << ", "
                         << e.witness_sketch.y() << "), cycle (" << e.witness_cycle.x() << ", "
                         << e.witness_cycle.y() << ")\n"
-                        << "  cycle samples     " << e.cycle_samples << "\n";
+                        << "  cycle samples     " << e.cycle_samples << "\n"
+                        << "  length ratio      " << e.length_ratio << " (cycle " << e.cycle_length
+                        << ", sketch " << e.sketch_length << ")\n"
+                        << "  max condition     " << e.max_condition << " (of J_F on the cycle)\n"
+                        << "  verdict           " << ToString(verdict.verdict) << "\n";
+              for (const std::string& reason : verdict.reasons)
+                std::cout << "    " << reason << "\n";
               if (!report.admissible)
                 std::cout << "  note: the sketch is not admissible (see sddt validate)\n";
             }

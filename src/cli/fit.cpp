@@ -23,10 +23,10 @@ namespace sddt::cli {
 namespace {
 
 struct FitCliOptions {
-  std::string sketch, output, summary_path, depth_mode = "plane";
+  std::string sketch, output, summary_path, depth_mode = "plane", solver = "default";
   FitOptions fit;
   double max_gap = 0.05;
-  bool json = false, quiet = false, no_phases = false, no_coarse_to_fine = false;
+  bool json = false, quiet = false, no_phases = false, no_coarse_to_fine = false, strict = false;
   CLI::Option* blocks_option = nullptr;
 };
 
@@ -39,9 +39,7 @@ Command SetupFit(CLI::App& app) {
                   "image (outlined first)")
       ->required();
   sub->add_option("-o,--output", o->output, "Model file to write (only on success)")->required();
-  sub->add_option("--solver", o->fit.solver,
-                  "default | ipopt | nlopt-mma | nlopt-ccsaq | nlopt-slsqp | nlopt-auglag | "
-                  "lbfgs-smooth | adam | smooth+ipopt | smooth+mma")
+  sub->add_option("--solver", o->solver, "One of: " + AvailableSolverNames())
       ->capture_default_str();
   o->blocks_option =
       sub->add_option("--blocks", o->fit.architecture.blocks,
@@ -83,6 +81,13 @@ Command SetupFit(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--depth-mode", o->depth_mode, "Scene input: plane | z | range")
       ->capture_default_str();
+  sub->add_option("--tolerance", o->fit.verdict.max_hausdorff_normalised,
+                  "Largest H, as a fraction of the bounding-box diagonal, of a good fit")
+      ->check(CLI::Range(1e-9, 1.0))
+      ->capture_default_str();
+  sub->add_flag("--strict", o->strict,
+                "A poor fit (H above --tolerance, a cycle more than 10 % longer or shorter than "
+                "the sketch, or a folded map) exits 4 and writes no model");
   sub->add_option("--summary", o->summary_path, "Also write the full summary as JSON to this file");
   sub->add_flag("--json", o->json, "Print the full summary as JSON");
   sub->add_flag("-q,--quiet", o->quiet, "No progress output");
@@ -96,7 +101,15 @@ Command SetupFit(CLI::App& app) {
                         << report.ToText();
               return static_cast<int>(kExitInadmissible);
             }
+            // The one validation: the fit takes this sketch as validated here.
+            const SurfaceSketch surface_sketch =
+                SurfaceSketch::FromReport(report, input.X_WS, admissibility);
             FitOptions options = o->fit;
+            if (!StringToSolver(o->solver, &options.solver)) {
+              std::cerr << "sddt fit: unknown solver '" << o->solver
+                        << "': expected one of " << AvailableSolverNames() << "\n";
+              return static_cast<int>(kExitUsage);
+            }
             options.phase_variables = !o->no_phases;
             if (o->no_coarse_to_fine) options.coarse_to_fine.clear();
             // An explicit block count is used as given.
@@ -115,13 +128,15 @@ Command SetupFit(CLI::App& app) {
               for (const auto& w : report.warnings) std::cerr << "sddt fit: warning: " << w << "\n";
               const FitSize size = ChooseFitSize(sketch, options);
               std::cerr << "sddt fit: " << sketch.cols() << " points (complexity "
-                        << size.complexity << "), solver " << options.solver << ", "
+                        << size.complexity << "), solver " << ToString(options.solver) << ", "
                         << size.architecture.Describe() << ", n = " << size.sketch_samples
                         << ", m = " << size.cycle_samples << "\n";
               double last_print = -1.0;
               options.progress = [=](const FitIteration& row) mutable {
                 // On a terminal: one line rewritten in place; in a log: a line per second.
-                if (!tty && row.time_in_seconds - last_print < 1.0) return;
+                if (!tty && row.time_in_seconds - last_print < 1.0) {
+                  return CallbackReturn::kContinue;
+                }
                 last_print = row.time_in_seconds;
                 char line[200];
                 std::snprintf(line, sizeof line,
@@ -129,10 +144,11 @@ Command SetupFit(CLI::App& app) {
                               row.iteration, row.stage.c_str(), row.max_distance * scale,
                               row.max_distance * scale / diagonal, row.time_in_seconds);
                 std::cerr << (tty ? "\r" : "") << line << (tty ? "\033[K" : "\n") << std::flush;
+                return CallbackReturn::kContinue;
               };
             }
             FitSummary summary;
-            Model model = Fit(sketch, options, &summary);
+            Model model = Fit(surface_sketch, options, &summary);
             if (!o->quiet && tty) std::cerr << "\n";
             if (!o->summary_path.empty())
               WriteFileAtomically(o->summary_path, summary.ToJson() + "\n");
@@ -141,7 +157,16 @@ Command SetupFit(CLI::App& app) {
               std::cerr << "sddt fit: the fit failed; no model was written\n";
               return static_cast<int>(kExitFailure);
             }
-            model.X_WS = input.X_WS;
+            if (summary.verdict == FitVerdict::kPoor) {
+              for (const std::string& reason : summary.verdict_reasons) {
+                std::cerr << "sddt fit: warning: poor fit: " << reason << "\n";
+              }
+              if (o->strict) {
+                std::cerr << "sddt fit: --strict: the fit is poor; no model was written\n";
+                if (o->json) std::cout << summary.ToJson() << "\n";
+                return static_cast<int>(kExitPoorFit);
+              }
+            }
             nlohmann::json provenance;
             provenance["sketch"] = o->sketch;
             provenance["input_kind"] = input.kind;

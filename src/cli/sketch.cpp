@@ -36,7 +36,7 @@ Scene ReadDrawingScene(const std::string& path, const std::string& camera_path) 
 
 Command SetupSketch(CLI::App& app) {
   struct Options {
-    std::string scene, image, output = ".", camera;
+    std::string scene, image, output = ".", camera, solver = "default";
     SketchWindowOptions window;
     bool quiet = false;
   };
@@ -56,7 +56,7 @@ Command SetupSketch(CLI::App& app) {
   sub->add_option("--max-time", o->window.fit.max_time_in_seconds, "Fit time budget, seconds")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  sub->add_option("--solver", o->window.fit.solver, "Fit solver (see sddt fit --help)")
+  sub->add_option("--solver", o->solver, "Fit solver, one of: " + AvailableSolverNames())
       ->capture_default_str();
   sub->add_option("--blocks", o->window.fit.architecture.blocks, "Coupling blocks")
       ->check(CLI::Range(1, 256))
@@ -69,6 +69,11 @@ Command SetupSketch(CLI::App& app) {
   sub->add_flag("-q,--quiet", o->quiet, "No status lines on stdout");
   return {sub, [o]() {
             SketchWindowOptions window = o->window;
+            if (!StringToSolver(o->solver, &window.fit.solver)) {
+              std::cerr << "sddt sketch: unknown solver '" << o->solver << "': expected one of "
+                        << AvailableSolverNames() << "\n";
+              return static_cast<int>(kExitUsage);
+            }
             window.scene = ReadDrawingScene(o->scene, o->camera);
             if (!o->image.empty()) window.image = ReadImage(o->image);
             window.output_dir = o->output;

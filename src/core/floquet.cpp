@@ -26,8 +26,6 @@ bool FloquetOptions::IsValid(std::string* why) const {
   std::string reason;
   if (steps_per_period < 10) {
     reason = "steps_per_period must be at least 10";
-  } else if (!std::isfinite(relative_step) || !(relative_step > 0.0) || relative_step > 1e-2) {
-    reason = "relative_step must be in (0, 1e-2]";
   }
   if (why != nullptr) *why = reason;
   return reason.empty();
@@ -48,17 +46,9 @@ FloquetReport ComputeFloquet(const Policy& policy, double tolerance,
 
   PolicyWorkspace ws = policy.MakeWorkspace();
   const auto rhs = [&](const Combined& state) {
-    const Eigen::Vector3d u = state.col(0);
-    const double h = options.relative_step * std::max(1.0, u.norm());
     Eigen::Matrix3d Df;
-    for (int i = 0; i < 3; ++i) {
-      Eigen::Vector3d du = Eigen::Vector3d::Zero();
-      du[i] = h;
-      Df.col(i) = (policy.NormalisedVelocity(u + du, ws) - policy.NormalisedVelocity(u - du, ws)) /
-                  (2.0 * h);
-    }
     Combined d;
-    d.col(0) = policy.NormalisedVelocity(u, ws);
+    d.col(0) = policy.NormalisedVelocity(state.col(0), ws, &Df);
     d.rightCols<3>() = Df * state.rightCols<3>();
     return d;
   };

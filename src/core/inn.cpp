@@ -102,20 +102,30 @@ void Features(const Eigen::Ref<const Eigen::RowVectorXd>& u, int frequencies, Ei
   }
 }
 
-// The same for one value: column 0 the features, column 1 their derivatives.
-inline void FeaturesPoint(double u, int frequencies, Eigen::MatrixX2d& f) {
+// The same for one value: column 0 the features, column 1 their derivatives and, for
+// kColumns == 3, column 2 their second derivatives.
+template <int kColumns>
+inline void FeaturesPoint(double u, int frequencies, Eigen::MatrixX3d& f) {
   const double th = std::tanh(u / kInputSaturation);
   const double w = kInputSaturation * th, dw_du = 1.0 - th * th;
+  const double d2w_du2 = -2.0 * th * dw_du / kInputSaturation;
   f(0, 0) = w;
   f(0, 1) = dw_du;
+  if constexpr (kColumns == 3) f(0, 2) = d2w_du2;
   if (frequencies == 0) return;
   const double s1 = std::sin(kPi * w), c1 = std::cos(kPi * w);
   double sk = s1, ck = c1;
   for (int k = 1; k <= frequencies; ++k) {
+    const double omega = k * kPi;
     f(2 * k - 1, 0) = sk;
     f(2 * k, 0) = ck;
-    f(2 * k - 1, 1) = k * kPi * ck * dw_du;
-    f(2 * k, 1) = -k * kPi * sk * dw_du;
+    f(2 * k - 1, 1) = omega * ck * dw_du;
+    f(2 * k, 1) = -omega * sk * dw_du;
+    if constexpr (kColumns == 3) {
+      // (sin omega w)'' = -omega^2 sin(omega w) w'^2 + omega cos(omega w) w'', and alike for cos.
+      f(2 * k - 1, 2) = -omega * omega * sk * dw_du * dw_du + omega * ck * d2w_du2;
+      f(2 * k, 2) = -omega * omega * ck * dw_du * dw_du - omega * sk * d2w_du2;
+    }
     const double next_s = sk * c1 + ck * s1;
     ck = ck * c1 - sk * s1;
     sk = next_s;
@@ -177,7 +187,7 @@ CouplingInn::CouplingInn(const InnArchitecture& architecture, std::uint64_t seed
   std::string why;
   if (!architecture_.IsValid(&why)) throw InputError("invalid INN architecture: " + why);
   BuildLayout();
-  Initialize(seed, 0.0);
+  Initialise(seed, 0.0);
 }
 
 void CouplingInn::BuildLayout() {
@@ -208,7 +218,7 @@ void CouplingInn::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& parame
   parameters_ = parameters;
 }
 
-void CouplingInn::Initialize(std::uint64_t seed, double output_scale) {
+void CouplingInn::Initialise(std::uint64_t seed, double output_scale) {
   NormalDraws draws(seed);
   const int per_subnet = architecture_.NumSubnetParameters();
   for (int q = 0; q < 2 * architecture_.blocks; ++q) {
@@ -510,95 +520,200 @@ void CouplingInn::ParameterJacobian(const Eigen::Ref<const Eigen::Matrix2Xd>& y,
 InnWorkspace CouplingInn::MakeWorkspace() const {
   InnWorkspace ws;
   for (int l = 0; l < architecture_.depth; ++l) {
-    ws.layers.emplace_back(Eigen::MatrixX2d::Zero(layers_[l].rows, 2));
+    ws.layers.emplace_back(Eigen::MatrixX3d::Zero(layers_[l].rows, 3));
     ws.post.emplace_back(Eigen::ArrayXd::Zero(layers_[l].rows));
   }
-  ws.features = Eigen::MatrixX2d::Zero(architecture_.NumFeatures(), 2);
+  ws.features = Eigen::MatrixX3d::Zero(architecture_.NumFeatures(), 3);
   return ws;
 }
 
-void CouplingInn::SubnetPoint(int q, double u, InnWorkspace& ws, double* s, double* exp_s,
-                              double* t, double* ds_du, double* dt_du) const noexcept {
+bool CouplingInn::IsCompatible(const InnWorkspace& ws) const noexcept {
+  const int depth = architecture_.depth;
+  if (static_cast<int>(ws.layers.size()) != depth || static_cast<int>(ws.post.size()) != depth ||
+      ws.features.rows() != architecture_.NumFeatures()) {
+    return false;
+  }
+  for (int l = 0; l < depth; ++l) {
+    const std::size_t k = static_cast<std::size_t>(l);
+    if (ws.layers[k].rows() != layers_[l].rows || ws.post[k].size() != layers_[l].rows) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Column 0 carries values, column 1 their derivatives with respect to u and, for kColumns == 3,
+// column 2 the second derivatives: one product per layer. With h = act(z):
+//   h' = act'(z) z',   h'' = act''(z) z'^2 + act'(z) z''.
+template <int kColumns>
+CouplingInn::SubnetValue CouplingInn::SubnetPointOfOrder(int q, double u,
+                                                         InnWorkspace& ws) const noexcept {
   const InnArchitecture& a = architecture_;
   const double* base =
       parameters_.data() + static_cast<std::ptrdiff_t>(q) * a.NumSubnetParameters();
-  // Column 0 carries values, column 1 their derivatives with respect to u: one product per layer.
-  FeaturesPoint(u, a.fourier_frequencies, ws.features);
-  const Eigen::MatrixX2d* in = &ws.features;
+  FeaturesPoint<kColumns>(u, a.fourier_frequencies, ws.features);
+  const Eigen::MatrixX3d* in = &ws.features;
   for (int l = 0; l < a.depth; ++l) {
     const Layer& layer = layers_[l];
     ConstMatrixMap W(base + layer.weight_offset, layer.rows, layer.cols);
-    Eigen::MatrixX2d& z = ws.layers[l];
+    Eigen::MatrixX3d& z = ws.layers[static_cast<std::size_t>(l)];
     // Coefficient-based product: for these sizes GEMM's blocking costs more than it saves.
-    z.noalias() = W.lazyProduct(*in);
+    z.leftCols<kColumns>().noalias() = W.lazyProduct(in->leftCols<kColumns>());
     z.col(0) += ConstVectorMap(base + layer.bias_offset, layer.rows);
-    Eigen::ArrayXd& e = ws.post[l];
+    Eigen::ArrayXd& e = ws.post[static_cast<std::size_t>(l)];
+    auto value = z.col(0).array();
+    auto d1 = z.col(1).array();
+    auto d2 = z.col(2).array();
     if (a.activation == Activation::kTanh) {
-      e = (2.0 * z.col(0).array()).exp();
-      z.col(0).array() = 1.0 - 2.0 / (1.0 + e);
-      z.col(1).array() *= 1.0 - z.col(0).array().square();
+      e = (2.0 * value).exp();
+      value = 1.0 - 2.0 / (1.0 + e);
+      e = 1.0 - value.square();  // tanh' = 1 - tanh^2, tanh'' = -2 tanh tanh'
+      if constexpr (kColumns == 3) d2 = e * d2 - 2.0 * value * e * d1.square();
+      d1 *= e;
     } else {
-      e = 1.0 / (1.0 + (-z.col(0).array()).exp());  // sigmoid
-      z.col(1).array() *= e * (1.0 + z.col(0).array() * (1.0 - e));
-      z.col(0).array() *= e;
+      // silu = z sig(z): silu' = sig (1 + z (1 - sig)), silu'' = sig (1 - sig) (2 + z (1 - 2 sig)).
+      e = 1.0 / (1.0 + (-value).exp());  // sig at the pre-activation z
+      if constexpr (kColumns == 3) {
+        d2 = e * (1.0 + value * (1.0 - e)) * d2 +
+             e * (1.0 - e) * (2.0 + value * (1.0 - 2.0 * e)) * d1.square();
+      }
+      d1 *= e * (1.0 + value * (1.0 - e));
+      value *= e;
     }
     in = &z;
   }
   const Layer& out_layer = layers_[a.depth];
   ConstMatrixMap W_out(base + out_layer.weight_offset, 2, out_layer.cols);
-  const Eigen::Matrix2d out = W_out.lazyProduct(*in);
+  const Eigen::Matrix<double, 2, kColumns> out = W_out.lazyProduct(in->leftCols<kColumns>());
   const double raw = out(0, 0) + base[out_layer.bias_offset];
   const double th = std::tanh(raw / a.clamp);
-  *s = a.clamp * th;
-  *exp_s = std::exp(*s);
-  *t = out(1, 0) + base[out_layer.bias_offset + 1];
-  *ds_du = (1.0 - th * th) * out(0, 1);
-  *dt_du = out(1, 1);
+  const double dth = 1.0 - th * th;
+  SubnetValue r;
+  r.s = a.clamp * th;
+  r.exp_s = std::exp(r.s);
+  r.t = out(1, 0) + base[out_layer.bias_offset + 1];
+  r.ds = dth * out(0, 1);
+  r.dt = out(1, 1);
+  r.d2s = 0.0;
+  r.d2t = 0.0;
+  if constexpr (kColumns == 3) {
+    // s = c tanh(raw / c): s'' = tanh' raw'' - 2 tanh tanh' raw'^2 / c.
+    r.d2s = dth * out(0, 2) - 2.0 * th * dth * out(0, 1) * out(0, 1) / a.clamp;
+    r.d2t = out(1, 2);
+  }
+  return r;
 }
 
+CouplingInn::SubnetValue CouplingInn::SubnetPoint(int q, double u, bool second,
+                                                  InnWorkspace& ws) const noexcept {
+  return second ? SubnetPointOfOrder<3>(q, u, ws) : SubnetPointOfOrder<2>(q, u, ws);
+}
+
+namespace {
+
+// Second partial derivatives of one coupling x_i' = x_i exp(s(u)) + t(u), u = x_j, with respect to
+// (x_i, x_j): d2/dx_i^2 = 0, d2/dx_i dx_j = e^s s', d2/dx_j^2 = x_i e^s (s'' + s'^2) + t''.
+struct CouplingCurvature {
+  double ij, jj;
+};
+
+template <typename V>
+CouplingCurvature Curvature(double x_i, const V& sv) {
+  return {sv.exp_s * sv.ds, x_i * sv.exp_s * (sv.d2s + sv.ds * sv.ds) + sv.d2t};
+}
+
+// H[i] (in state coordinates) of one coupling that updates coordinate i given j.
+Eigen::Matrix2d CouplingHessian(int i, int j, const CouplingCurvature& c) {
+  Eigen::Matrix2d H;
+  H(i, i) = 0.0;
+  H(i, j) = H(j, i) = c.ij;
+  H(j, j) = c.jj;
+  return H;
+}
+
+}  // namespace
+
 Eigen::Vector2d CouplingInn::ForwardPoint(const Eigen::Vector2d& y, Eigen::Matrix2d* J_x_y,
-                                          InnWorkspace& ws) const noexcept {
+                                          InnWorkspace& ws, Hessians2* H_x_yy) const noexcept {
   const InnArchitecture& a = architecture_;
+  const bool second = H_x_yy != nullptr;
   Eigen::Vector2d v = y;
   Eigen::Matrix2d J = Eigen::Matrix2d::Identity();
+  // H[m] = d^2 v_m / dy^2 of the current state, by the chain rule through each step.
+  Hessians2 H = {Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
   for (int b = 0; b < a.blocks; ++b) {
     for (int c = 0; c < 2; ++c) {
       const int q = 2 * b + c;
       const int i = c, j = 1 - c;
-      double s, exp_s, t, ds, dt;
-      SubnetPoint(q, v[j], ws, &s, &exp_s, &t, &ds, &dt);
-      const double a_ij = v[i] * exp_s * ds + dt;
-      J.row(i) = exp_s * J.row(i) + a_ij * J.row(j);
-      v[i] = v[i] * exp_s + t;
+      const SubnetValue sv = SubnetPoint(q, v[j], second, ws);
+      const double a_ij = v[i] * sv.exp_s * sv.ds + sv.dt;
+      if (second) {
+        // H_i <- e^s H_i + a_ij H_j + J^T (coupling Hessian) J, rows i and j of J only.
+        const CouplingCurvature k = Curvature(v[i], sv);
+        const Eigen::RowVector2d gi = J.row(i), gj = J.row(j);
+        H[i] = sv.exp_s * H[i] + a_ij * H[j] +
+               k.ij * (gi.transpose() * gj + gj.transpose() * gi) + k.jj * gj.transpose() * gj;
+      }
+      J.row(i) = sv.exp_s * J.row(i) + a_ij * J.row(j);
+      v[i] = v[i] * sv.exp_s + sv.t;
     }
-    v = rotations_[b] * v;
-    J = rotations_[b] * J;
+    const Eigen::Matrix2d& R = rotations_[b];
+    v = R * v;
+    J = R * J;
+    if (second) {
+      const Eigen::Matrix2d H0 = R(0, 0) * H[0] + R(0, 1) * H[1];
+      H[1] = R(1, 0) * H[0] + R(1, 1) * H[1];
+      H[0] = H0;
+    }
   }
   if (J_x_y) *J_x_y = J;
+  if (H_x_yy) *H_x_yy = H;
   return v;
 }
 
 void CouplingInn::InverseWithJacobian(const Eigen::Vector2d& x, Eigen::Vector2d* y,
-                                      Eigen::Matrix2d* J_x_y, InnWorkspace& ws) const noexcept {
+                                      Eigen::Matrix2d* J_x_y, InnWorkspace& ws, Hessians2* H_x_yy,
+                                      Eigen::Matrix2d* J_y_x) const noexcept {
   const InnArchitecture& a = architecture_;
+  const bool second = H_x_yy != nullptr;
   Eigen::Vector2d v = x;
-  Eigen::Matrix2d M = Eigen::Matrix2d::Identity();
+  // M = dx/dv and H[m] = d^2 x_m / dv^2 of the steps already undone (from the output end). For
+  // x = G(L(v)): M <- M A and H[m] <- A^T H[m] A + sum_r M(m, r) H_L[r], with A = DL(v).
+  // N = dv/dx: N <- A^-1 N, exact step by step.
+  Eigen::Matrix2d M = Eigen::Matrix2d::Identity(), N = Eigen::Matrix2d::Identity();
+  Hessians2 H = {Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
   for (int b = a.blocks - 1; b >= 0; --b) {
-    v = rotations_[b].transpose() * v;
-    M = M * rotations_[b];
+    const Eigen::Matrix2d& R = rotations_[b];
+    v = R.transpose() * v;
+    M = M * R;
+    if (J_y_x) N = R.transpose() * N;
+    if (second) {
+      H[0] = R.transpose() * H[0] * R;
+      H[1] = R.transpose() * H[1] * R;
+    }
     for (int c = 1; c >= 0; --c) {
       const int q = 2 * b + c;
       const int i = c, j = 1 - c;
-      double s, exp_s, t, ds, dt;
-      SubnetPoint(q, v[j], ws, &s, &exp_s, &t, &ds, &dt);
-      v[i] = (v[i] - t) / exp_s;
-      const double a_ij = v[i] * exp_s * ds + dt;
+      const SubnetValue sv = SubnetPoint(q, v[j], second, ws);
+      v[i] = (v[i] - sv.t) / sv.exp_s;
+      const double a_ij = v[i] * sv.exp_s * sv.ds + sv.dt;
+      if (second) {
+        Eigen::Matrix2d A = Eigen::Matrix2d::Identity();
+        A(i, i) = sv.exp_s;
+        A(i, j) = a_ij;
+        const Eigen::Matrix2d H_L = CouplingHessian(i, j, Curvature(v[i], sv));
+        for (int m = 0; m < 2; ++m) H[m] = A.transpose() * H[m] * A + M(m, i) * H_L;
+      }
       M.col(j) += a_ij * M.col(i);
-      M.col(i) *= exp_s;
+      M.col(i) *= sv.exp_s;
+      // A^-1 = I except row i: [e^-s, -a_ij e^-s] in columns (i, j).
+      if (J_y_x) N.row(i) = (N.row(i) - a_ij * N.row(j)) / sv.exp_s;
     }
   }
   *y = v;
   if (J_x_y) *J_x_y = M;
+  if (H_x_yy) *H_x_yy = H;
+  if (J_y_x) *J_y_x = N;
 }
 
 Eigen::Matrix2Xd SampleImageOfCircle(const CouplingInn& inn, const Eigen::Vector2d& centre,

@@ -22,24 +22,48 @@ Policy::Policy(const Model& model)
 
 PolicyWorkspace Policy::MakeWorkspace() const { return PolicyWorkspace{inn_.MakeWorkspace()}; }
 
-Eigen::Vector3d Policy::NormalisedVelocity(const Eigen::Vector3d& u,
-                                           PolicyWorkspace& ws) const noexcept {
+bool Policy::IsCompatible(const PolicyWorkspace& ws) const noexcept {
+  return inn_.IsCompatible(ws.inn);
+}
+
+Eigen::Vector3d Policy::NormalisedVelocity(const Eigen::Vector3d& u, PolicyWorkspace& ws,
+                                           Eigen::Matrix3d* J_v_u) const noexcept {
   Eigen::Vector2d y;
-  Eigen::Matrix2d J_x_y;
-  inn_.InverseWithJacobian(Eigen::Vector2d(u.x(), u.z()), &y, &J_x_y, ws.inn);
-  const Eigen::Vector2d v = J_x_y * base_.PlanarVelocity(y);
-  return Eigen::Vector3d(v.x(), -base_.params().alpha * u.y(), v.y());
+  Eigen::Matrix2d J_x_y, J_y_x;
+  Hessians2 H_x_yy;
+  const bool jacobian = J_v_u != nullptr;
+  inn_.InverseWithJacobian(Eigen::Vector2d(u.x(), u.z()), &y, &J_x_y, ws.inn,
+                           jacobian ? &H_x_yy : nullptr, jacobian ? &J_y_x : nullptr);
+  const Eigen::Vector2d g = base_.PlanarVelocity(y);
+  const Eigen::Vector2d v = J_x_y * g;
+  const double alpha = base_.params().alpha;
+  if (jacobian) {
+    // d/dy (J_F(y) g(y)) = (d/dy J_F(y) w at w = g) + J_F Dg, then the chain rule through
+    // y = F^-1(x). The normal direction does not mix with the plane.
+    const Eigen::Matrix2d D_y =
+        JacobianTimesVectorDerivative(H_x_yy, g) + J_x_y * base_.PlanarJacobian(y);
+    const Eigen::Matrix2d D_x = D_y * J_y_x;
+    *J_v_u << D_x(0, 0), 0.0, D_x(0, 1),  //
+        0.0, -alpha, 0.0,                  //
+        D_x(1, 0), 0.0, D_x(1, 1);
+  }
+  return Eigen::Vector3d(v.x(), -alpha * u.y(), v.y());
 }
 
-Eigen::Vector3d Policy::Velocity(const Eigen::Vector3d& p_S, PolicyWorkspace& ws) const noexcept {
-  return model_.normalisation.scale * NormalisedVelocity(SurfaceToNormalised(p_S), ws);
+Eigen::Vector3d Policy::Velocity(const Eigen::Vector3d& p_S, PolicyWorkspace& ws,
+                                 Eigen::Matrix3d* J_v_p) const noexcept {
+  // v = scale f(u(p)) with du/dp = I / scale: the scales cancel in the Jacobian.
+  return model_.normalisation.scale * NormalisedVelocity(SurfaceToNormalised(p_S), ws, J_v_p);
 }
 
-Eigen::Vector3d Policy::VelocityWorld(const Eigen::Vector3d& p_W,
-                                      PolicyWorkspace& ws) const noexcept {
+Eigen::Vector3d Policy::VelocityWorld(const Eigen::Vector3d& p_W, PolicyWorkspace& ws,
+                                      Eigen::Matrix3d* J_v_p) const noexcept {
   const Eigen::Matrix3d& R_WS = model_.X_WS.linear();
   const Eigen::Vector3d p_S = R_WS.transpose() * (p_W - model_.X_WS.translation());
-  return R_WS * Velocity(p_S, ws);
+  Eigen::Matrix3d J_S;
+  const Eigen::Vector3d v_W = R_WS * Velocity(p_S, ws, J_v_p != nullptr ? &J_S : nullptr);
+  if (J_v_p != nullptr) *J_v_p = R_WS * J_S * R_WS.transpose();
+  return v_W;
 }
 
 Eigen::Matrix3Xd Policy::Velocity(const Eigen::Ref<const Eigen::Matrix3Xd>& p_S) const {

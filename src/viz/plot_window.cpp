@@ -58,6 +58,7 @@ enum class Phase { kDrawing, kFitting, kFitted };
 struct FitJob {
   std::mutex mutex;
   std::string progress;
+  bool stop = false;  // Esc while fitting: the progress callback tells the fit to stop
   bool done = false;
   std::optional<Model> model;
   FitSummary summary;
@@ -75,7 +76,7 @@ struct WindowState {
   std::string message;  // overrides the status line until the stroke changes
   // After Enter: the projected sketch, and after the fit the model and its overlay.
   Eigen::Matrix2Xd sketch;
-  Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
+  std::optional<SurfaceSketch> surface;  // the validated sketch the fit takes
   std::shared_ptr<FitJob> job;
   std::thread worker;
   std::optional<Model> model;
@@ -90,6 +91,7 @@ struct WindowState {
     phase = Phase::kDrawing;
     message.clear();
     sketch.resize(2, 0);
+    surface.reset();
     model.reset();
     overlay.release();
     // Never called while a fit runs (the keys and the mouse are ignored then).
@@ -181,13 +183,14 @@ void StartFit(WindowState& s) {
   scene.range.reset();
   try {
     const Projection projection = ProjectPixels(scene, DepthMode::kPlane);
-    const AdmissibilityReport report = CheckAdmissibility(projection.surface_points);
+    const AdmissibilityOptions admissibility;
+    const AdmissibilityReport report = CheckAdmissibility(projection.surface_points, admissibility);
     if (!report.admissible) {
       s.message = "cannot fit: the projected sketch is not admissible";
       return;
     }
     s.sketch = report.cleaned;
-    s.X_WS = projection.X_WS;
+    s.surface = SurfaceSketch::FromReport(report, projection.X_WS, admissibility);
   } catch (const Error& e) {
     s.message = std::string("cannot project the stroke: ") + e.what();
     return;
@@ -208,8 +211,9 @@ void StartFit(WindowState& s) {
                   100 * row.max_distance * scale / diagonal, row.time_in_seconds);
     std::lock_guard<std::mutex> lock(job->mutex);
     job->progress = line;
+    return job->stop ? CallbackReturn::kStop : CallbackReturn::kContinue;
   };
-  const Eigen::Matrix2Xd sketch = s.sketch;
+  const SurfaceSketch sketch = *s.surface;
   s.worker = std::thread([job, fit, sketch]() {
     FitSummary summary;
     std::optional<Model> model;
@@ -245,7 +249,6 @@ void PollFit(WindowState& s, const cv::Mat& background) {
     return;
   }
   s.model = s.job->model;
-  s.model->X_WS = s.X_WS;
   nlohmann::json provenance;
   provenance["input_kind"] = "sketch window";
   provenance["summary"] = nlohmann::json::parse(s.job->summary.ToJson());
@@ -331,7 +334,7 @@ cv::Mat Frame(const WindowState& s, const cv::Mat& background) {
   const double font = 0.45;
   cv::putText(frame, StatusLine(s), {8, shown.rows + 17}, plot_internal::kFontFace(), font,
               cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-  cv::putText(frame, "drag: draw   Enter: project + fit   s: save   r: restart   Esc: quit",
+  cv::putText(frame, "drag: draw   Enter: project + fit   s: save   r: restart   Esc: stop fit / quit",
               {8, shown.rows + 37}, plot_internal::kFontFace(), font, cv::Scalar(190, 190, 190), 1,
               cv::LINE_AA);
   return frame;
@@ -375,7 +378,14 @@ int RunSketchWindow(const SketchWindowOptions& options) {
     if (raw < 0) continue;
     const int key = raw & 0xFFFF;
     if (key == 27 || raw == 0x01000000) {
-      quit = true;
+      if (s.phase == Phase::kFitting) {
+        // Esc while fitting stops the fit (the best model so far is shown); Esc again quits.
+        std::lock_guard<std::mutex> lock(s.job->mutex);
+        s.job->stop = true;
+        s.message = "stopping the fit...";
+      } else {
+        quit = true;
+      }
     } else if (key == 13 || key == 10 || raw == 0x01000004 || raw == 0x01000005 || key == 0xFF0D ||
                key == 0xFF8D) {
       if (s.phase == Phase::kDrawing && !s.pressed) {
@@ -395,6 +405,10 @@ int RunSketchWindow(const SketchWindowOptions& options) {
     }
   }
   if (s.phase == Phase::kFitting) {
+    {
+      std::lock_guard<std::mutex> lock(s.job->mutex);
+      s.job->stop = true;
+    }
     s.message = "waiting for the fit to stop...";
     cv::imshow(options.window_name, Frame(s, background));
     cv::waitKey(1);

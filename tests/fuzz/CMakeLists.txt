@@ -11,7 +11,9 @@ set(SDDT_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined
 set(SDDT_FUZZ_READER_SOURCES
     ${PROJECT_SOURCE_DIR}/geometry/camera.cpp
     ${PROJECT_SOURCE_DIR}/geometry/camera_io.cpp
-    ${PROJECT_SOURCE_DIR}/geometry/projector.cpp)
+    ${PROJECT_SOURCE_DIR}/geometry/projector.cpp
+    ${PROJECT_SOURCE_DIR}/geometry/reader_fields.cpp
+    ${PROJECT_SOURCE_DIR}/geometry/scene_io.cpp)
 set(SDDT_FUZZ_TARGETS scene camera)
 if(EXISTS ${PROJECT_SOURCE_DIR}/geometry/sketch_io.cpp)
   list(APPEND SDDT_FUZZ_READER_SOURCES ${PROJECT_SOURCE_DIR}/geometry/sketch_io.cpp

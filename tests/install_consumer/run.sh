@@ -1,5 +1,9 @@
 #!/usr/bin/env bash
-# Installs the build tree into a temporary prefix, then configures, builds and runs the consumer.
+# Installs the build tree into a temporary prefix, then configures, builds and runs the consumers:
+# one linking the umbrella sddt::sddt, one linking sddt::core alone. Fails when the exported link
+# interfaces name anything but sddt's own targets and Eigen (each would need a find_dependency in
+# sddtConfig.cmake), or when the core-only program's link closure holds a solver, CGAL's GMP/MPFR
+# or OpenCV: a controller links sddt::core without them.
 set -euo pipefail
 build_dir=$1
 source_dir=$(cd "$(dirname "$0")" && pwd)
@@ -8,4 +12,37 @@ trap 'rm -rf "$work"' EXIT
 cmake --install "$build_dir" --prefix "$work/prefix" > "$work/install.log"
 cmake -S "$source_dir" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release > "$work/configure.log"
 cmake --build "$work/build" > "$work/build.log"
-LD_LIBRARY_PATH="$work/prefix/lib:${LD_LIBRARY_PATH:-}" "$work/build/consumer"
+export LD_LIBRARY_PATH="$work/prefix/lib:${LD_LIBRARY_PATH:-}"
+"$work/build/consumer"
+"$work/build/consumer_core"
+
+# Exported link interfaces: only sddt:: targets and Eigen3::Eigen (found by sddtConfig.cmake).
+interfaces=$(awk '/set_target_properties\(/ { name = $0; sub(/.*set_target_properties\(/, "", name); sub(/ .*/, "", name) }
+                  /INTERFACE_LINK_LIBRARIES/ { value = $0; sub(/.*INTERFACE_LINK_LIBRARIES "/, "", value)
+                                               sub(/"[^"]*$/, "", value); print name ": " value }' \
+             "$work/prefix"/lib*/cmake/sddt/sddtTargets.cmake)
+echo "exported link interfaces:"
+echo "$interfaces" | sed 's/^/  /'
+leaks=$(echo "$interfaces" | sed 's/^[^ ]* //' | tr ';' '\n' | grep -v -E '^(sddt::[a-z_]+|Eigen3::Eigen)$' || true)
+if [[ -n "$leaks" ]]; then
+  echo "FAIL: exported link interfaces name dependencies sddtConfig.cmake does not find:" $leaks
+  exit 1
+fi
+
+closure=$(ldd "$work/build/consumer_core")
+echo "link closure of the sddt::core-only consumer:"
+echo "$closure" | sed 's/^\s*/  /'
+if echo "$closure" | grep -E 'not found'; then
+  echo "FAIL: unresolved libraries"
+  exit 1
+fi
+forbidden=$(echo "$closure" | grep -o -E 'lib(ipopt|nlopt|gmp|mpfr|opencv|CGAL|coinmumps)[^ ]*' || true)
+if [[ -n "$forbidden" ]]; then
+  echo "FAIL: sddt::core drags in" $forbidden
+  exit 1
+fi
+if ! echo "$closure" | grep -q 'libsddt_core' || echo "$closure" | grep -q -E 'libsddt_(geometry|fit|viz)'; then
+  echo "FAIL: the core-only consumer should link libsddt_core and no other room"
+  exit 1
+fi
+echo "core-only closure ok: no Ipopt, NLopt, CGAL/GMP/MPFR, OpenCV"

@@ -13,8 +13,6 @@ namespace sddt {
 
 struct FloquetOptions {
   int steps_per_period = 4000;  // fixed RK4 steps over one period
-  // Central finite-difference step of the Jacobian Df, relative to max(1, |u|).
-  double relative_step = 6e-6;
   bool IsValid(std::string* why) const;
 };
 
@@ -40,7 +38,7 @@ struct FloquetReport {
 
 // Integrates the learned cycle from F(base cycle point at phase 0) together with
 // dM/dt = Df(x(t)) M, M(0) = I, over one period in normalised coordinates (the affine
-// normalisation does not change multipliers), with Df by central finite differences.
+// normalisation does not change multipliers), with the policy's exact Jacobian Df.
 // The multipliers of tiny modulus (exp(-4 pi mu) ~ 3.5e-6 for mu = 1) are compared absolutely,
 // so their exponents are the meaningful check of the rates; both are reported.
 FloquetReport ComputeFloquet(const Policy& policy, double tolerance = 1e-4,

@@ -13,6 +13,7 @@
 // The log-scale is soft-clamped, s = c * tanh(raw / c), so |s| < c and exp(s) never overflows.
 // The rotations R_0..R_{K-2} turn by the golden angle; R_{K-1} undoes their product, so a
 // network whose subnets output zero is exactly the identity.
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -47,6 +48,19 @@ struct InnArchitecture {
 // Per-point 2x2 Jacobians, column k = [J(0,0), J(1,0), J(0,1), J(1,1)] (column-major) of point k.
 using Jacobians2 = Eigen::Matrix<double, 4, Eigen::Dynamic>;
 
+// Second derivatives of a map x(y) from R^2 to R^2 at one point: H[i](k, l) = d^2 x_i / dy_k dy_l,
+// each symmetric.
+using Hessians2 = std::array<Eigen::Matrix2d, 2>;
+
+// d(J(y) v)/dy for a fixed vector v, from the second derivatives of x(y): row i is (H[i] v)^T.
+inline Eigen::Matrix2d JacobianTimesVectorDerivative(const Hessians2& H_x_yy,
+                                                     const Eigen::Vector2d& v) {
+  Eigen::Matrix2d D;
+  D.row(0) = (H_x_yy[0] * v).transpose();
+  D.row(1) = (H_x_yy[1] * v).transpose();
+  return D;
+}
+
 // Intermediates of one batched forward pass, kept for a reverse pass at the same points. The batch
 // is processed in chunks of columns small enough to stay in cache; a tape reused for a batch of the
 // same size reuses its buffers (no allocation after the first pass).
@@ -66,11 +80,12 @@ struct InnTape {
   int num_points = 0;
 };
 
-// Preallocated scratch for the allocation-free single-point path (one per thread).
+// Preallocated scratch for the allocation-free single-point path (one per thread). Made by
+// CouplingInn::MakeWorkspace(); CouplingInn::IsCompatible() checks one taken from elsewhere.
 struct InnWorkspace {
-  std::vector<Eigen::MatrixX2d> layers;  // per hidden layer: values and d/du
-  std::vector<Eigen::ArrayXd> post;
-  Eigen::MatrixX2d features;
+  std::vector<Eigen::MatrixX3d> layers;  // per hidden layer: value, d/du and d^2/du^2
+  std::vector<Eigen::ArrayXd> post;      // per hidden layer: the activation's scratch
+  Eigen::MatrixX3d features;             // subnet inputs, d/du and d^2/du^2
 };
 
 class CouplingInn {
@@ -86,7 +101,10 @@ class CouplingInn {
   void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& parameters);
   // Re-draws every weight from the seed: hidden layers Xavier-normal, output layers normal with
   // standard deviation output_scale (0 gives the identity map). Deterministic for a seed.
-  void Initialize(std::uint64_t seed, double output_scale = 0.0);
+  void Initialise(std::uint64_t seed, double output_scale = 0.0);
+  // The former spelling, for callers in tests/ and bench/ not yet moved to Initialise; remove it
+  // once none is left.
+  void Initialize(std::uint64_t seed, double output_scale = 0.0) { Initialise(seed, output_scale); }
 
   // x = F(y) for every column. Optionally the per-point Jacobian dx/dy and log|det dx/dy|, and
   // the tape for a later Backward() at the same points.
@@ -107,13 +125,22 @@ class CouplingInn {
   // Full per-point parameter Jacobian: rows 2k and 2k+1 of J (2M x P) are dx_k/dtheta.
   void ParameterJacobian(const Eigen::Ref<const Eigen::Matrix2Xd>& y, Eigen::MatrixXd* J) const;
 
-  // Single point, allocation-free once the workspace is made: y = F^-1(x) and the Jacobian of F
-  // at y. noexcept: non-finite input gives non-finite output, never an exception.
+  // Single point, allocation-free once the workspace is made: y = F^-1(x), optionally the
+  // Jacobian of F at y, its second derivatives at y (exact, forward mode on the subnets' scalar
+  // input) and the Jacobian of F^-1 at x, accumulated step by step: a strongly bent F has a J_x_y
+  // too ill-conditioned to invert (entries ~1e8, determinant exp(sum s) ~ 1). What the policy's
+  // Jacobian needs. noexcept: non-finite input gives non-finite output, never an exception.
+  // `ws` must be compatible with this network (IsCompatible).
   InnWorkspace MakeWorkspace() const;
+  // True when ws has the buffers the single-point paths need: made by MakeWorkspace() of a network
+  // with the same width, depth and Fourier features (blocks, clamp and activation do not change
+  // the scratch). Using an incompatible workspace is undefined behaviour.
+  bool IsCompatible(const InnWorkspace& ws) const noexcept;
   void InverseWithJacobian(const Eigen::Vector2d& x, Eigen::Vector2d* y, Eigen::Matrix2d* J_x_y,
-                           InnWorkspace& ws) const noexcept;
-  Eigen::Vector2d ForwardPoint(const Eigen::Vector2d& y, Eigen::Matrix2d* J_x_y,
-                               InnWorkspace& ws) const noexcept;
+                           InnWorkspace& ws, Hessians2* H_x_yy = nullptr,
+                           Eigen::Matrix2d* J_y_x = nullptr) const noexcept;
+  Eigen::Vector2d ForwardPoint(const Eigen::Vector2d& y, Eigen::Matrix2d* J_x_y, InnWorkspace& ws,
+                               Hessians2* H_x_yy = nullptr) const noexcept;
 
  private:
   struct Layer {
@@ -131,9 +158,14 @@ class CouplingInn {
   void EvaluateSubnet(int q, const Eigen::Ref<const Eigen::RowVectorXd>& u, bool want_du,
                       InnTape::Coupling* rec, Eigen::RowVectorXd* t, Eigen::RowVectorXd* ds_du,
                       Eigen::RowVectorXd* dt_du) const;
-  // The same for one value, allocation-free.
-  void SubnetPoint(int q, double u, InnWorkspace& ws, double* s, double* exp_s, double* t,
-                   double* ds_du, double* dt_du) const noexcept;
+  // The same for one value, allocation-free: s, exp(s), t and their first (and, when `second`,
+  // second) derivatives with respect to u.
+  struct SubnetValue {
+    double s, exp_s, t, ds, dt, d2s, d2t;
+  };
+  SubnetValue SubnetPoint(int q, double u, bool second, InnWorkspace& ws) const noexcept;
+  template <int kColumns>
+  SubnetValue SubnetPointOfOrder(int q, double u, InnWorkspace& ws) const noexcept;
 
   InnArchitecture architecture_;
   Eigen::VectorXd parameters_;

@@ -11,7 +11,8 @@
 
 namespace sddt {
 
-// Scratch for one control thread; make it once with Policy::MakeWorkspace().
+// Scratch for one control thread; make it once with Policy::MakeWorkspace(). A workspace is only
+// valid for policies it is compatible with (Policy::IsCompatible).
 struct PolicyWorkspace {
   InnWorkspace inn;
 };
@@ -24,16 +25,27 @@ class Policy {
   const CouplingInn& inn() const { return inn_; }
   const BaseSystem& base() const { return base_; }
   PolicyWorkspace MakeWorkspace() const;
+  // True when ws was made for a model of this policy's INN shape (width, depth, Fourier
+  // features), as by MakeWorkspace(): the precondition of every query that takes a workspace.
+  // Check a workspace from elsewhere once, not in the control loop.
+  bool IsCompatible(const PolicyWorkspace& ws) const noexcept;
 
-  // Velocity at a point of the surface frame (sketch units). Allocates nothing, throws nothing.
-  Eigen::Vector3d Velocity(const Eigen::Vector3d& p_S, PolicyWorkspace& ws) const noexcept;
-  // Velocity in world coordinates at a world point.
-  Eigen::Vector3d VelocityWorld(const Eigen::Vector3d& p_W, PolicyWorkspace& ws) const noexcept;
+  // Single-point queries: allocate nothing, throw nothing (also with the Jacobian), and need a
+  // compatible workspace. The optional Jacobian is exact (analytic, not finite differences):
+  // with y = F^-1(x), Df(x) = [d/dy (J_F(y) g(y))] J_F(y)^-1.
+  //
+  // Velocity at a point of the surface frame (sketch units); J_v_p = dv/dp_S. The normalisation
+  // scales positions and velocities alike, so J_v_p equals the normalised Jacobian.
+  Eigen::Vector3d Velocity(const Eigen::Vector3d& p_S, PolicyWorkspace& ws,
+                           Eigen::Matrix3d* J_v_p = nullptr) const noexcept;
+  // Velocity in world coordinates at a world point; J_v_p = dv_W/dp_W = R_WS J_S R_WS^T.
+  Eigen::Vector3d VelocityWorld(const Eigen::Vector3d& p_W, PolicyWorkspace& ws,
+                                Eigen::Matrix3d* J_v_p = nullptr) const noexcept;
+  // Same dynamics in the INN's normalised coordinates (u_x, u_y, u_z); J_v_u = dv/du.
+  Eigen::Vector3d NormalisedVelocity(const Eigen::Vector3d& u, PolicyWorkspace& ws,
+                                     Eigen::Matrix3d* J_v_u = nullptr) const noexcept;
   // Batched velocities in the surface frame (points as columns).
   Eigen::Matrix3Xd Velocity(const Eigen::Ref<const Eigen::Matrix3Xd>& p_S) const;
-
-  // Same dynamics in the INN's normalised coordinates (u_x, u_y, u_z).
-  Eigen::Vector3d NormalisedVelocity(const Eigen::Vector3d& u, PolicyWorkspace& ws) const noexcept;
 
   // The learned limit cycle F(C) sampled at n equal phases of the base cycle, in sketch units.
   Eigen::Matrix2Xd LimitCycle(int n) const;

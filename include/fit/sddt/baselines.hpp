@@ -41,7 +41,8 @@ struct BaseCircleResult {
 // radius), from the centroid and the mean radius of the sketch: the sketch -> circle part exactly,
 // the circle -> sketch part on 1024 circle points (within 0.0031 r); the result's distances are
 // HausdorffPolylines' (a 512-gon circle against the sketch, exact to 1e-7 mean radii).
-// Deterministic. Throws sddt::InputError for a degenerate sketch or invalid options.
+// Deterministic. Throws sddt::InputError for a degenerate sketch or invalid options, and when
+// sddt was built without NLopt (SDDT_WITH_NLOPT=OFF), whose simplex methods do the search.
 BaseCircleResult FitBaseCircle(const Eigen::Matrix2Xd& sketch,
                                const BaseCircleOptions& options = BaseCircleOptions());
 

@@ -1,5 +1,7 @@
 #pragma once
-// The paper's evaluation of a learned system by rolling it out: trajectories from three initial
+// How close a learned system is to its sketch: the exact Hausdorff distance of the learned cycle
+// (EvaluateCycle, what `sddt eval` and the fit's summary report), and the paper's evaluation by
+// rolling it out: trajectories from three initial
 // positions off the surface, the samples in contact with it (|y| below a threshold) kept, and the
 // Hausdorff distance between those points and the sketch polyline. One evaluator for every
 // method (SDDT policies, the base system, Neural ODEs): it only needs a 3D vector field in the
@@ -13,6 +15,49 @@
 #include "sddt/rollout.hpp"
 
 namespace sddt {
+
+// Exact Hausdorff distance between a model's learned cycle and a sketch polyline, both in sketch
+// units: the cycle is sampled densely enough that the result is exact to `tolerance` (default:
+// 1e-6 of the sketch's bounding-box diagonal). Also the two measures of a tangled cycle that a
+// small H can hide: its length against the sketch's, and how anisotropic F is along it.
+struct CycleEvaluation {
+  double hausdorff = 0.0, hausdorff_normalised = 0.0;
+  double sketch_to_cycle = 0.0, cycle_to_sketch = 0.0;
+  Eigen::Vector2d witness_sketch = Eigen::Vector2d::Zero(), witness_cycle = Eigen::Vector2d::Zero();
+  double bbox_diagonal = 0.0;
+  int cycle_samples = 0;
+  // Length of the densely sampled cycle, and of the sketch resampled by arc length at
+  // kLengthSamples points (so pixel staircase jitter does not count), both in sketch units.
+  static constexpr int kLengthSamples = 1024;
+  double cycle_length = 0.0, sketch_length = 0.0;
+  double length_ratio = 0.0;  // cycle_length / sketch_length: 1 when the cycle neither folds nor cuts
+  // Largest condition number (largest / smallest singular value) of J_F on the base cycle,
+  // sampled at kConditionSamples equal phases: a fold squeezes F and makes it huge.
+  static constexpr int kConditionSamples = 4096;
+  double max_condition = 0.0;
+};
+CycleEvaluation EvaluateCycle(const Model& model, const Eigen::Matrix2Xd& sketch,
+                              double tolerance = 0.0);
+
+// When a fit is good enough to drive a robot along (the fit's summary, `sddt eval`, the bench).
+struct VerdictOptions {
+  double max_hausdorff_normalised = 0.01;  // H / bounding-box diagonal of the sketch
+  double max_length_error = 0.10;          // |length_ratio - 1|
+  // Sharp but faithful fits stay orders of magnitude below it, folded cycles exceed it by orders
+  // of magnitude (measurements in solvers/README.md).
+  double max_condition = 1e4;
+  bool IsValid(std::string* why) const;
+};
+
+enum class FitVerdict { kGood, kPoor };
+const char* ToString(FitVerdict verdict);  // "good", "poor"
+
+struct Verdict {
+  FitVerdict verdict = FitVerdict::kPoor;
+  std::vector<std::string> reasons;  // one sentence per failed criterion; empty when good
+};
+Verdict JudgeCycle(const CycleEvaluation& evaluation, const VerdictOptions& options = {});
+
 
 struct ContactEvaluationOptions {
   // Duration of each rollout, in periods of the system. With the starts below and alpha = 1 the

@@ -1,7 +1,8 @@
 #pragma once
 // Fitting the INN so that the learned limit cycle F(C) matches a sketch in the Hausdorff sense.
 // One options struct, one summary struct and one free function, whatever the backend:
-//   FitOptions options;  options.solver = "ipopt";
+//   const SurfaceSketch sketch = SurfaceSketch::Prepare(points, X_WS, admissibility_options);
+//   FitOptions options;  options.solver = Solver::kIpopt;
 //   FitSummary summary;  Model model = Fit(sketch, options, &summary);
 #include <cstdint>
 #include <functional>
@@ -10,6 +11,8 @@
 
 #include <Eigen/Core>
 
+#include "sddt/admissibility.hpp"
+#include "sddt/evaluation.hpp"
 #include "sddt/inn.hpp"
 #include "sddt/model.hpp"
 
@@ -25,11 +28,35 @@ struct FitIteration {
   double hausdorff_normalised = -1.0;  // exact H / bbox diagonal when computed, else -1
 };
 
+// The solver of the fit. Each has a name (ToString / StringToSolver) used on the command line, in
+// summaries and in the bench's CSV.
+enum class Solver {
+  kDefault,       // "default": the measured best pipeline (solvers/README.md)
+  kIpopt,         // "ipopt": the epigraph program with Ipopt (SDDT_WITH_IPOPT)
+  kNloptMma,      // "nlopt-mma": the epigraph program with NLopt's MMA (SDDT_WITH_NLOPT)
+  kNloptCcsaq,    // "nlopt-ccsaq"
+  kNloptSlsqp,    // "nlopt-slsqp"
+  kNloptAuglag,   // "nlopt-auglag"
+  kLbfgsSmooth,   // "lbfgs-smooth": the log-sum-exp surrogate with LBFGS (SDDT_WITH_NLOPT)
+  kAdam,          // "adam": the paper's method, Adam on the discrete Hausdorff loss
+  kSmoothIpopt,   // "smooth+ipopt": the smooth surrogate, then an Ipopt epigraph finish
+  kSmoothMma,     // "smooth+mma": the smooth surrogate, then an MMA epigraph finish
+};
+const char* ToString(Solver solver);
+// False (and *solver untouched) for an unknown name.
+bool StringToSolver(const std::string& name, Solver* solver);
+// Every solver, and whether this build has its backends (SDDT_WITH_IPOPT / SDDT_WITH_NLOPT).
+const std::vector<Solver>& AllSolvers();
+bool IsAvailable(Solver solver);
+// "default, ipopt, ..." of the solvers this build has: for help texts and error messages.
+std::string AvailableSolverNames();
+
+// What the progress callback tells the fit: go on, or stop now and return the best model so far
+// (FitTermination::kUserStopped), e.g. when the user pressed Esc.
+enum class CallbackReturn { kContinue, kStop };
+
 struct FitOptions {
-  // "default" (the measured best pipeline, see solvers/README.md), "ipopt", "nlopt-mma",
-  // "nlopt-ccsaq", "nlopt-slsqp", "nlopt-auglag", "lbfgs-smooth", "adam", and the pipelines
-  // "smooth+ipopt", "smooth+mma" (the smooth surrogate, then an epigraph finish).
-  std::string solver = "default";
+  Solver solver = Solver::kDefault;
   InnArchitecture architecture = DefaultArchitecture();
   // Size from the sketch's complexity rho = perimeter / bounding-box diagonal (about 2.4 for a
   // pentagon, 3 to 4 for most animals, 7.7 for the paper's eagle), measured in solvers/README.md:
@@ -57,8 +84,11 @@ struct FitOptions {
   double mu = 1.0, alpha = 1.0;  // base system rates (model's base parameters)
   // Epigraph backends: constraints kept live per outer round (the largest distances).
   int active_constraints = 160;
-  // Called after every iteration with the newest log row; may be empty.
-  std::function<void(const FitIteration&)> progress;
+  // What makes the result "good" (FitSummary::verdict): H, length and conditioning bounds.
+  VerdictOptions verdict;
+  // Called after every iteration with the newest log row; may be empty. Returning
+  // CallbackReturn::kStop ends the fit at its next check (within one evaluation).
+  std::function<CallbackReturn(const FitIteration&)> progress;
 
   static InnArchitecture DefaultArchitecture();
   bool IsValid(std::string* why) const;
@@ -68,6 +98,7 @@ enum class FitTermination {
   kConvergence,    // the backend met its tolerance (Ipopt Solve_Succeeded / Acceptable, ...)
   kNoConvergence,  // iteration or time limit: the result is usable but not converged
   kFailure,        // numerical trouble or an invalid problem; no usable model
+  kUserStopped,    // the progress callback asked to stop: the best model so far, usable
 };
 const char* ToString(FitTermination termination);
 
@@ -90,6 +121,12 @@ struct FitSummary {
   double hausdorff = -1.0;                                // sketch units
   double hausdorff_normalised = -1.0;                     // / bounding-box diagonal of the sketch
   double sketch_to_cycle = -1.0, cycle_to_sketch = -1.0;  // directed parts, sketch units
+  double length_ratio = -1.0;   // learned cycle length / sketch length (CycleEvaluation)
+  double max_condition = -1.0;  // of J_F along the base cycle (CycleEvaluation)
+  // Whether the result is good enough to use, judged by FitOptions::verdict; the reasons when
+  // poor. A converged solver can still return a poor fit (a tangled cycle, a too large H).
+  FitVerdict verdict = FitVerdict::kPoor;
+  std::vector<std::string> verdict_reasons = {"Fit was not called"};
   std::vector<FitIteration> log;
 
   bool IsSolutionUsable() const { return termination != FitTermination::kFailure; }
@@ -106,23 +143,10 @@ struct FitSize {
 };
 FitSize ChooseFitSize(const Eigen::Matrix2Xd& sketch, const FitOptions& options);
 
-// Fits a model to a sketch (the closed polyline in the user's units). The sketch is checked with
-// CheckAdmissibility first (default options; a small gap is closed, duplicates dropped): an
-// inadmissible one throws sddt::InadmissibleSketch before any solver runs. The returned model maps
-// the learned cycle back into the sketch's units. Throws sddt::InputError for invalid options.
-Model Fit(const Eigen::Matrix2Xd& sketch, const FitOptions& options, FitSummary* summary);
-
-// Exact Hausdorff distance between a model's learned cycle and a sketch polyline, both in sketch
-// units: the cycle is sampled densely enough that the result is exact to `tolerance` (default:
-// 1e-6 of the sketch's bounding-box diagonal).
-struct CycleEvaluation {
-  double hausdorff = 0.0, hausdorff_normalised = 0.0;
-  double sketch_to_cycle = 0.0, cycle_to_sketch = 0.0;
-  Eigen::Vector2d witness_sketch = Eigen::Vector2d::Zero(), witness_cycle = Eigen::Vector2d::Zero();
-  double bbox_diagonal = 0.0;
-  int cycle_samples = 0;
-};
-CycleEvaluation EvaluateCycle(const Model& model, const Eigen::Matrix2Xd& sketch,
-                              double tolerance = 0.0);
+// Fits a model to a validated surface sketch (SurfaceSketch::Prepare: validated once, with the
+// caller's admissibility options). The returned model maps the learned cycle back into the
+// sketch's units and carries the sketch's X_WS. Throws sddt::InputError for invalid options or a
+// solver this build does not have.
+Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* summary);
 
 }  // namespace sddt

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace sddt {
 
@@ -63,5 +64,33 @@ struct AdmissibilityReport {
 // Throws sddt::InputError for invalid options.
 AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
                                        const AdmissibilityOptions& options = {});
+
+// A sketch on the surface that passed CheckAdmissibility: what the fit takes. Only Prepare makes
+// one, so a SurfaceSketch is validated exactly once, with the options its maker chose, and `sddt
+// validate` and `sddt fit` agree for every option.
+class SurfaceSketch {
+ public:
+  // Validates `points` (surface-frame (x, z), sketch units) with `options`; throws
+  // sddt::InadmissibleSketch with the report's text when inadmissible (the report is filled
+  // either way when given). X_WS is the pose of the surface frame in the world.
+  static SurfaceSketch Prepare(const Eigen::Matrix2Xd& points,
+                               const Eigen::Isometry3d& X_WS = Eigen::Isometry3d::Identity(),
+                               const AdmissibilityOptions& options = {},
+                               AdmissibilityReport* report = nullptr);
+  // The same from a report of CheckAdmissibility(points, options) the caller already has.
+  static SurfaceSketch FromReport(const AdmissibilityReport& report,
+                                  const Eigen::Isometry3d& X_WS,
+                                  const AdmissibilityOptions& options);
+
+  const Eigen::Matrix2Xd& points() const { return points_; }  // closed, cleaned (report.cleaned)
+  const Eigen::Isometry3d& X_WS() const { return X_WS_; }
+  const AdmissibilityOptions& admissibility() const { return admissibility_; }
+
+ private:
+  SurfaceSketch() = default;
+  Eigen::Matrix2Xd points_;
+  Eigen::Isometry3d X_WS_ = Eigen::Isometry3d::Identity();
+  AdmissibilityOptions admissibility_;
+};
 
 }  // namespace sddt

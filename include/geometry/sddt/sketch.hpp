@@ -52,6 +52,11 @@ Eigen::Matrix2Xd ResampleBySpacing(const Eigen::Matrix2Xd& closed, double spacin
 // Taubin lambda/mu smoothing (lambda = 0.5, mu = -0.53) of a closed polyline: removes jitter of a
 // few points' wavelength without the shrinking of plain Laplacian smoothing.
 Eigen::Matrix2Xd SmoothClosed(const Eigen::Matrix2Xd& closed, int iterations);
+// Circular Gaussian smoothing of a closed polyline of (nearly) equally spaced points, such as a
+// traced outline: sigma in the polyline's units of arc length, turned into a number of points by
+// the mean spacing; the kernel reaches 3 sigma, at most half the curve. Unlike SmoothClosed it
+// shrinks curved parts a little. Throws sddt::InputError for a negative or non-finite sigma.
+Eigen::Matrix2Xd GaussianSmoothClosed(const Eigen::Matrix2Xd& closed, double sigma);
 
 // centre = Centroid(closed), scale = mean distance of the arc-length-resampled curve to the
 // centre, so the normalised sketch has mean radius 1. Throws sddt::InputError for a sketch of
