@@ -108,7 +108,7 @@ struct Fixture {
   explicit Fixture(int size)
       : architecture(Architecture(size)), problem(MakeSetup(Ellipse(400), 256, 256), architecture) {
     CouplingInn inn(architecture, 1);
-    inn.Initialize(1, 0.05);
+    inn.Initialise(1, 0.05);
     x = problem.InitialVariables(inn.parameters());
     options.architecture = architecture;
   }
@@ -157,7 +157,7 @@ void RoundBenchmark(benchmark::State& state, const InnArchitecture& architecture
                     const std::string& algorithm, int iterations) {
   HausdorffProblem problem(MakeSetup(Ellipse(400), 256, 256), architecture);
   CouplingInn inn(architecture, 1);
-  inn.Initialize(1, 0.05);
+  inn.Initialise(1, 0.05);
   const Eigen::VectorXd x = problem.InitialVariables(inn.parameters());
   FitOptions options;
   options.architecture = architecture;

@@ -38,7 +38,7 @@ sddt::Model RandomModel(int index) {
   const InnArchitecture arch = Architecture(index);
   sddt::Model model = sddt::Model::Identity(1.0, Eigen::Vector2d::Zero(), arch);
   sddt::CouplingInn inn(arch);
-  inn.Initialize(1, 0.3);
+  inn.Initialise(1, 0.3);
   model.parameters = inn.parameters();
   return model;
 }
@@ -88,7 +88,7 @@ BENCHMARK(BM_PolicyVelocityBatch)->DenseRange(0, 2)->Unit(benchmark::kMillisecon
 
 void BM_InnForwardBatch(benchmark::State& state) {
   sddt::CouplingInn inn(Architecture(static_cast<int>(state.range(0))));
-  inn.Initialize(1, 0.3);
+  inn.Initialise(1, 0.3);
   const Eigen::Matrix2Xd points = Points2(100000);
   for (auto _ : state) benchmark::DoNotOptimize(inn.Forward(points).data());
   state.SetItemsProcessed(state.iterations() * points.cols());
@@ -98,7 +98,7 @@ BENCHMARK(BM_InnForwardBatch)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
 void BM_InnInverseBatch(benchmark::State& state) {
   sddt::CouplingInn inn(Architecture(static_cast<int>(state.range(0))));
-  inn.Initialize(1, 0.3);
+  inn.Initialise(1, 0.3);
   const Eigen::Matrix2Xd points = Points2(100000);
   for (auto _ : state) benchmark::DoNotOptimize(inn.Inverse(points).data());
   state.SetItemsProcessed(state.iterations() * points.cols());
@@ -108,7 +108,7 @@ BENCHMARK(BM_InnInverseBatch)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
 void BM_InnParameterJacobian400(benchmark::State& state) {
   sddt::CouplingInn inn(Architecture(static_cast<int>(state.range(0))));
-  inn.Initialize(1, 0.3);
+  inn.Initialise(1, 0.3);
   const Eigen::Matrix2Xd points = Points2(400);
   Eigen::MatrixXd J;
   for (auto _ : state) {

@@ -123,7 +123,7 @@ TEST_P(EpigraphDerivatives, IpoptJacobianAndGradientMatchFiniteDifferences) {
   HausdorffProblem problem(MakeSetup(TestRoundedSquare(), 40, 40, 1e-2, phase_variables),
                            architecture);
   CouplingInn inn(architecture, 3);
-  inn.Initialize(3, 0.2);  // a non-identity map, so every parameter has a derivative
+  inn.Initialise(3, 0.2);  // a non-identity map, so every parameter has a derivative
   const Eigen::VectorXd x = problem.InitialVariables(inn.parameters());
   FitOptions options;
   std::vector<FitIteration> log;
@@ -215,7 +215,7 @@ TEST(HausdorffProblemExchange, AddsTheWorstUnseenCyclePointsUpToACap) {
   const int m = 12;
   HausdorffProblem problem(MakeSetup(TestEllipse(), 64, m), architecture);
   CouplingInn inn(architecture, 1);
-  inn.Initialize(3, 0.4);
+  inn.Initialise(3, 0.4);
   const Eigen::VectorXd x = problem.InitialVariables(inn.parameters());
   const int n = problem.num_sketch_terms();
   Eigen::VectorXd before;

@@ -42,7 +42,7 @@ class ModelIo : public ::testing::Test {
     arch.activation = Activation::kSilu;
     Model model = Model::Identity(0.37, Eigen::Vector2d(12.5, -3.25), arch);
     CouplingInn inn(arch);
-    inn.Initialize(99, 0.3);
+    inn.Initialise(99, 0.3);
     model.parameters = inn.parameters();
     model.base.mu = 0.731;
     model.base.alpha = 1.0 / 3.0;

@@ -77,7 +77,7 @@ InnArchitecture SmallArchitecture() {
 Model PerturbedModel() {
   Model model = Model::Identity(2.0, Eigen::Vector2d(10, 5), SmallArchitecture());
   CouplingInn inn(model.architecture);
-  inn.Initialize(7, 0.2);
+  inn.Initialise(7, 0.2);
   model.parameters = inn.parameters();
   return model;
 }
@@ -349,7 +349,7 @@ struct OverlayFixture : ::testing::Test {
     R << 1, 0, 0, 0, 0, -1, 0, 1, 0;
     model = Model::Identity(0.4, Eigen::Vector2d(0.05, -0.02), SmallArchitecture());
     CouplingInn inn(model.architecture);
-    inn.Initialize(3, 0.2);
+    inn.Initialise(3, 0.2);
     model.parameters = inn.parameters();
     model.X_WS = Eigen::Isometry3d::Identity();
     model.X_WS.linear() = R;

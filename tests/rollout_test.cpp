@@ -26,7 +26,7 @@ InnArchitecture SmallArchitecture() {
 Model RandomModel(std::uint64_t seed, double output_scale = 0.3) {
   Model model = Model::Identity(1.5, Eigen::Vector2d(0.5, -0.2), SmallArchitecture());
   CouplingInn inn(model.architecture);
-  inn.Initialize(seed, output_scale);
+  inn.Initialise(seed, output_scale);
   model.parameters = inn.parameters();
   model.base.mu = 0.8;
   model.base.alpha = 1.2;

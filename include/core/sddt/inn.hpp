@@ -102,9 +102,6 @@ class CouplingInn {
   // Re-draws every weight from the seed: hidden layers Xavier-normal, output layers normal with
   // standard deviation output_scale (0 gives the identity map). Deterministic for a seed.
   void Initialise(std::uint64_t seed, double output_scale = 0.0);
-  // The former spelling, for callers in tests/ and bench/ not yet moved to Initialise; remove it
-  // once none is left.
-  void Initialize(std::uint64_t seed, double output_scale = 0.0) { Initialise(seed, output_scale); }
 
   // x = F(y) for every column. Optionally the per-point Jacobian dx/dy and log|det dx/dy|, and
   // the tape for a later Backward() at the same points.

@@ -85,7 +85,7 @@ SurfaceFrame MakeSurfaceFrame(const PinholeCamera& camera, const Plane& plane,
 // InputError when there are fewer than 3 points or they are (numerically) collinear.
 Plane FitPlane(const Eigen::Matrix3Xd& p_W);
 
-// Scene JSON (see the issue): {"camera": {"width", "height", "K", "dist", "T_world_camera"},
+// Scene JSON: {"camera": {"width", "height", "K", "dist", "T_world_camera"},
 // "plane": {"point", "normal"}, "pixels": [[u, v], ...], "depth_z": [...], "range": [...]}.
 // Instead of "camera", "camera_file": "PATH" (relative to the scene file; any format
 // ReadCameraFile reads) with the pose in the scene's top-level "T_world_camera" (or in the camera
