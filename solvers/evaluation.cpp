@@ -9,7 +9,7 @@
 #include <limits>
 #include <sstream>
 
-#include "sddt/constants.hpp"
+#include "sddt/base_system.hpp"
 #include "sddt/error.hpp"
 #include "sddt/inn.hpp"
 #include "sddt/policy.hpp"
@@ -189,13 +189,8 @@ CycleEvaluation EvaluateCycle(const Model& model, const Eigen::Matrix2Xd& sketch
   e.sketch_length = Perimeter(ResampleByArcLength(sketch, CycleEvaluation::kLengthSamples));
   e.length_ratio = e.sketch_length > 0.0 ? e.cycle_length / e.sketch_length : 0.0;
   // Singular values of each 2x2 J_F on the base cycle.
-  Eigen::Matrix2Xd base(2, CycleEvaluation::kConditionSamples);
-  for (int k = 0; k < CycleEvaluation::kConditionSamples; ++k) {
-    const double phi = kTwoPi * k / CycleEvaluation::kConditionSamples;
-    base.col(k) = model.base.centre + model.base.radius * Eigen::Vector2d(std::cos(phi), std::sin(phi));
-  }
   Jacobians2 J;
-  inn.Forward(base, &J);
+  inn.Forward(BaseSystem(model.base).SampleCycle(CycleEvaluation::kConditionSamples), &J);
   e.max_condition = 0.0;
   for (Eigen::Index k = 0; k < J.cols(); ++k) {
     const Eigen::Matrix2d Jk = Eigen::Map<const Eigen::Matrix2d>(J.col(k).data());

@@ -44,7 +44,6 @@ std::vector<Shape> ReadDataset(const std::string& dir, const std::vector<std::st
     const Sketch sketch = ReadSketch((fs::path(dir) / (name + ".csv")).string());
     const AdmissibilityReport report = CheckAdmissibility(sketch.points);
     if (report.admissible) {
-      shape.sketch = report.cleaned;
       shape.surface = SurfaceSketch::FromReport(report, Eigen::Isometry3d::Identity(), {});
     } else {
       shape.problem = "inadmissible sketch (see sddt validate)";

@@ -13,8 +13,9 @@ namespace sddt::bench {
 
 struct Shape {
   std::string name;
-  Eigen::Matrix2Xd sketch;  // cleaned by CheckAdmissibility; empty when inadmissible
-  std::optional<SurfaceSketch> surface;  // the same, validated, for Fit
+  // Validated with the default options (its points are the cleaned sketch); empty when
+  // inadmissible.
+  std::optional<SurfaceSketch> surface;
   std::string problem;                   // why the shape cannot be fitted
 };
 

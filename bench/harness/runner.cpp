@@ -77,7 +77,7 @@ ResultRow RunTask(const Task& task, const RunSettings& settings) {
     row.message = task.shape->problem;
     return row;
   }
-  const Eigen::Matrix2Xd& sketch = task.shape->sketch;
+  const Eigen::Matrix2Xd& sketch = task.shape->surface->points();
   const double diagonal = BoundingBoxDiagonal(sketch);
   auto fill_contact = [&](const auto& evaluate) {
     if (!settings.contact) return;
