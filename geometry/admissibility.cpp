@@ -28,9 +28,15 @@
 
 #include "sddt/constants.hpp"
 #include "sddt/error.hpp"
+#include "sddt/model.hpp"
 #include "sddt/sketch.hpp"
 
 namespace sddt {
+
+// An admissible sketch is one the fit can turn into a model: the sketch range is the model's.
+static_assert(kMaxSketchCoordinate == Model::kMaxCoordinate);
+static_assert(kMinSketchScale == Model::kMinScale && kMaxSketchScale == Model::kMaxScale);
+
 namespace {
 
 using Epick = CGAL::Exact_predicates_inexact_constructions_kernel;
@@ -271,11 +277,13 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
   if (!options.IsValid(&why)) throw InputError("AdmissibilityOptions: " + why);
   AdmissibilityReport report;
   report.orientation = "ccw";
-  for (Eigen::Index i = 0; i < points.cols(); ++i) {
-    if (!points.col(i).allFinite()) {
-      report.errors.push_back("point " + std::to_string(i) + " is not finite");
-      return report;
-    }
+  // Every number below (squared lengths, areas, CGAL's exact predicates) stays finite only for
+  // coordinates in range, and a model holds only such a sketch's normalisation: checked here,
+  // where every sketch enters (validate, fit, eval, plot), so that they agree.
+  const std::string range_error = CoordinateRangeError(points, kMaxSketchCoordinate);
+  if (!range_error.empty()) {
+    report.errors.push_back(range_error);
+    return report;
   }
 
   // Clean-up: exact consecutive duplicates, and an exact repeat of the first point at the end.
@@ -321,8 +329,30 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
                             std::to_string(options.min_points) + " are needed");
     return report;
   }
+  // Too small for its distance from the origin: centring would leave too few digits of the shape.
+  // stableNorm: the squares of a tiny sketch's extent underflow.
+  const double extent = (p.rowwise().maxCoeff() - p.rowwise().minCoeff()).stableNorm();
+  const double magnitude = p.cwiseAbs().maxCoeff();
+  if (!(extent >= kMinSketchScale && extent >= kMinExtentRelative * magnitude)) {
+    report.errors.push_back("degenerate: the sketch spans " + Num(extent) + ", less than " +
+                            (extent < kMinSketchScale ? Num(kMinSketchScale)
+                                                      : Num(kMinExtentRelative) +
+                                                            " of its largest coordinate " +
+                                                            Num(magnitude)) +
+                            ": too small to be fitted in double precision (shift it towards the "
+                            "origin or scale it up)");
+    return report;
+  }
   if (AllCollinear(p)) {
     report.errors.push_back("degenerate: all points are collinear, the curve encloses no area");
+    return report;
+  }
+  // The fit's normalisation (its mean radius), which the model stores.
+  const double scale = NormaliseSketch(p).scale;
+  if (!(scale >= kMinSketchScale && scale <= kMaxSketchScale)) {
+    report.errors.push_back("the sketch's size (mean radius " + Num(scale) + ") is outside [" +
+                            Num(kMinSketchScale) + ", " + Num(kMaxSketchScale) +
+                            "], the range a model holds: rescale it");
     return report;
   }
 
@@ -452,6 +482,12 @@ SurfaceSketch SurfaceSketch::FromReport(const AdmissibilityReport& report,
     throw InadmissibleSketch("the sketch is not admissible:\n" + report.ToText());
   }
   if (!X_WS.matrix().allFinite()) throw InputError("surface sketch: X_WS is not finite");
+  if (!(X_WS.translation().cwiseAbs().maxCoeff() <= kMaxSketchCoordinate)) {
+    throw InputError("surface sketch: the surface frame's origin " +
+                     Num(X_WS.translation().cwiseAbs().maxCoeff()) +
+                     " is outside the coordinate range |x|, |y|, |z| <= " +
+                     Num(kMaxSketchCoordinate));
+  }
   SurfaceSketch sketch;
   sketch.points_ = report.cleaned;
   sketch.X_WS_ = X_WS;

@@ -23,6 +23,7 @@
 #include "camera_io_internal.hpp"
 #include "sddt/camera.hpp"
 #include "sddt/error.hpp"
+#include "sddt/input_file.hpp"
 
 namespace sddt {
 namespace {
@@ -229,6 +230,7 @@ void RejectControlBytes(const std::string& text, const std::string& name) {
 
 PinholeCamera ReadCameraYaml(const std::string& text, const std::string& name) {
   RejectControlBytes(text, name);
+  geometry_internal::CheckNesting(text, name, geometry_internal::TextSyntax::kYaml);
   std::string contents = text;
   int line_offset = 0;
   // cv::FileStorage insists on OpenCV's header; a ROS camera_info file has none.
@@ -359,6 +361,7 @@ std::vector<double> XmlMatrixData(const boost::property_tree::ptree& node, const
 
 PinholeCamera ReadCameraXml(const std::string& text, const std::string& name) {
   namespace pt = boost::property_tree;
+  geometry_internal::CheckNesting(text, name, geometry_internal::TextSyntax::kXml);
   pt::ptree tree;
   try {
     std::istringstream in(text);
@@ -443,7 +446,7 @@ PinholeCamera ReadCameraText(const std::string& text, const std::string& name,
 }
 
 PinholeCamera ReadCameraFile(const std::string& path, bool* has_pose, CameraFileFormat format) {
-  return ReadCameraText(geometry_internal::ReadWholeFile(path), path, format, has_pose);
+  return ReadCameraText(ReadInputFile(path, InputFileKind::kCamera), path, format, has_pose);
 }
 
 std::string CameraToJson(const PinholeCamera& camera) {

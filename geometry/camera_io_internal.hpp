@@ -1,7 +1,8 @@
 #pragma once
-// What the camera readers (camera_io.cpp) and the scene reader (scene_io.cpp) share: reading a
-// whole file, checked JSON fields (reader_fields.cpp) and the JSON camera object. Private to
-// sddt::geometry. `name` is the file named in messages, `where` the field path ("camera.K").
+// What the camera readers (camera_io.cpp) and the scene reader (scene_io.cpp) share: the nesting
+// bound, checked JSON fields (reader_fields.cpp) and the JSON camera object (files are read by
+// sddt/input_file.hpp). Private to sddt::geometry. `name` is the file named in messages, `where`
+// the field path ("camera.K").
 #include <string>
 
 #include <Eigen/Core>
@@ -12,9 +13,17 @@
 
 namespace sddt::geometry_internal {
 
-// The file's bytes; refuses missing, non-regular and over-large (256 MiB) files.
-std::string ReadWholeFile(const std::string& path);
+// Deepest nesting a camera or scene file may have. cv::FileStorage's YAML parser and Boost's
+// XML parser (rapidxml) recurse once per level and overflow the stack on deeply nested input; no
+// camera or scene file nests more than a few levels.
+inline constexpr int kMaxNesting = 100;
+enum class TextSyntax { kJson, kYaml, kXml };
+// Throws sddt::InputError naming the file and the line where `text` nests deeper than
+// kMaxNesting. A cheap over-estimate: flow brackets outside strings (JSON, YAML), block indentation
+// levels and "- " / "? " indicators (YAML), open elements (XML).
+void CheckNesting(const std::string& text, const std::string& name, TextSyntax syntax);
 
+// Checks the nesting first.
 nlohmann::json ParseJson(const std::string& text, const std::string& name);
 double Number(const nlohmann::json& j, const std::string& name, const std::string& where);
 int PositiveInteger(const nlohmann::json& j, const std::string& name, const std::string& where);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <queue>
 #include <string>
 #include <utility>
@@ -40,12 +41,15 @@ using KdDistance = CGAL::Distance_adapter<std::size_t, PointMap,
 using KNeighbor = CGAL::Orthogonal_k_neighbor_search<KdTraits, KdDistance>;
 using KdTree = KNeighbor::Tree;
 
-void RequireFinite(const Eigen::Matrix2Xd& p, const char* who) {
-  for (Eigen::Index i = 0; i < p.cols(); ++i) {
-    if (!p.col(i).allFinite()) {
-      throw InputError(std::string(who) + ": point " + std::to_string(i) + " is not finite");
-    }
-  }
+// The trees' exact predicates overflow (CGAL then loops in exact arithmetic or traps) for
+// coordinates whose squares are not finite: only points within kMaxExactCoordinate enter them.
+void RequireInRange(const Eigen::Matrix2Xd& p, const char* who) {
+  const std::string error = CoordinateRangeError(p, kMaxExactCoordinate);
+  if (!error.empty()) throw InputError(std::string(who) + ": " + error);
+}
+
+bool InRange(const Eigen::Vector2d& q) {
+  return std::abs(q.x()) <= kMaxExactCoordinate && std::abs(q.y()) <= kMaxExactCoordinate;
 }
 
 // Distance from q to the segment [a, b], with its closest point.
@@ -76,7 +80,7 @@ PolylineDistance::PolylineDistance(const Eigen::Matrix2Xd& closed_polyline)
     throw InputError("PolylineDistance: a closed polyline needs at least 2 points, got " +
                      std::to_string(closed_polyline.cols()));
   }
-  RequireFinite(closed_polyline, "PolylineDistance");
+  RequireInRange(closed_polyline, "PolylineDistance");
   impl_->polyline = closed_polyline;
   const Eigen::Index n = closed_polyline.cols();
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -104,6 +108,11 @@ double PolylineDistance::Distance(const Eigen::Vector2d& q, Eigen::Vector2d* clo
                                   int* segment) const {
   Eigen::Vector2d c;
   int id = 0;
+  if (!InRange(q)) {  // never given to the tree's predicates
+    if (closest) *closest = impl_->polyline.col(0);
+    if (segment) *segment = 0;
+    return std::numeric_limits<double>::infinity();
+  }
   if (impl_->segments.empty()) {  // every point identical
     c = impl_->polyline.col(0);
   } else {
@@ -133,8 +142,10 @@ void PolylineDistance::Query(const Eigen::Ref<const Eigen::Matrix2Xd>& q, Eigen:
     const double d = Distance(p, &c, &id);
     if (distance) (*distance)(k) = d;
     if (closest) closest->col(k) = c;
-    if (gradient)
-      gradient->col(k) = d > 0.0 ? Eigen::Vector2d((p - c) / d) : Eigen::Vector2d::Zero();
+    if (gradient) {
+      gradient->col(k) =
+          d > 0.0 && std::isfinite(d) ? Eigen::Vector2d((p - c) / d) : Eigen::Vector2d::Zero();
+    }
     if (segment) (*segment)(k) = id;
   }
 }
@@ -150,7 +161,7 @@ struct PointSetNearest::Impl {
 
 PointSetNearest::PointSetNearest(const Eigen::Matrix2Xd& points) : impl_(std::make_unique<Impl>()) {
   if (points.cols() < 1) throw InputError("PointSetNearest: the point set is empty");
-  RequireFinite(points, "PointSetNearest");
+  RequireInRange(points, "PointSetNearest");
   impl_->points = points;
   impl_->cgal_points.reserve(static_cast<size_t>(points.cols()));
   for (Eigen::Index i = 0; i < points.cols(); ++i) {
@@ -172,6 +183,10 @@ PointSetNearest& PointSetNearest::operator=(PointSetNearest&&) noexcept = defaul
 const Eigen::Matrix2Xd& PointSetNearest::points() const { return impl_->points; }
 
 double PointSetNearest::Distance(const Eigen::Vector2d& q, int* index) const {
+  if (!InRange(q)) {  // never given to the kd-tree
+    if (index) *index = 0;
+    return std::numeric_limits<double>::infinity();
+  }
   KNeighbor search(*impl_->tree, Point2(q.x(), q.y()), 1, 0.0, true, KdDistance(impl_->map));
   const std::size_t i = search.begin()->first;
   if (index) *index = static_cast<int>(i);

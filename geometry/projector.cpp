@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sddt/error.hpp"
+#include "sddt/sketch.hpp"
 
 namespace sddt {
 namespace {
@@ -226,6 +227,16 @@ Projection ProjectPixels(const Scene& scene, DepthMode mode, const ProjectOption
   for (Eigen::Index i = 0; i < n; ++i) {
     if (!result.p_W.col(i).allFinite()) {
       throw InputError("pixel " + std::to_string(i) + ": the 3D point is not finite");
+    }
+    // The sketch range (sddt/sketch.hpp): a surface point, or the surface frame's origin (the
+    // points' centroid), beyond it cannot be fitted; a ray almost parallel to the plane gets here.
+    if (!(result.p_W.col(i).cwiseAbs().maxCoeff() <= kMaxSketchCoordinate)) {
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    ": the 3D point (%.6g, %.6g, %.6g) is outside the coordinate range |x|, |y|, "
+                    "|z| <= %.0e",
+                    result.p_W(0, i), result.p_W(1, i), result.p_W(2, i), kMaxSketchCoordinate);
+      throw InputError("pixel " + std::to_string(i) + ": " + PixelText(scene.pixels.col(i)) + text);
     }
   }
 

@@ -1,10 +1,11 @@
-// Checked reading of the camera and scene files' fields (see camera_io_internal.hpp): the whole
-// file with a size limit, JSON with nlohmann's error prefix dropped, numbers, positive integers,
-// matrices and poses. Every error names the file and the field.
+// Checked reading of the camera and scene files' fields (see camera_io_internal.hpp): the nesting
+// bound, JSON with nlohmann's error prefix dropped, numbers, positive integers, matrices and
+// poses. Every error names the file and the field.
+#include <algorithm>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
+#include <cstring>
 #include <sstream>
+#include <vector>
 
 #include <Eigen/SVD>
 
@@ -15,25 +16,138 @@ namespace sddt::geometry_internal {
 
 using nlohmann::json;
 
-constexpr std::uintmax_t kMaxFileBytes = 256u << 20;
+namespace {
 
-std::string ReadWholeFile(const std::string& path) {
-  std::error_code error;
-  if (!std::filesystem::exists(path, error)) throw InputError(path + ": no such file");
-  if (!std::filesystem::is_regular_file(path, error))
-    throw InputError(path + ": not a regular file");
-  const std::uintmax_t size = std::filesystem::file_size(path, error);
-  if (error || size > kMaxFileBytes)
-    throw InputError(path + ": cannot read (too large or unreadable)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open for reading");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": read error");
-  return buffer.str();
+[[noreturn]] void TooDeep(const std::string& name, int line) {
+  throw InputError(name + ": line " + std::to_string(line) + ": nested deeper than " +
+                   std::to_string(kMaxNesting) + " levels (the limit for a camera or scene file)");
+}
+
+// JSON, and YAML's flow collections: brackets outside quoted strings.
+void CheckFlowNesting(const std::string& text, const std::string& name, bool yaml) {
+  int depth = 0, line = 1;
+  char quote = 0;
+  bool line_start = true;  // YAML: only spaces so far on this line (a '#' starts a comment)
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      line_start = true;
+      continue;
+    }
+    if (quote != 0) {
+      if (c == '\\' && quote == '"') {
+        ++i;  // an escaped character (never a newline that would need counting in valid input)
+      } else if (c == quote) {
+        quote = 0;
+      }
+      continue;
+    }
+    const bool after_space = i > 0 && (text[i - 1] == ' ' || text[i - 1] == '\t');
+    if (yaml && c == '#' && (line_start || after_space)) {
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;  // a comment
+      continue;
+    }
+    if (c != ' ' && c != '\t' && c != '\r') line_start = false;
+    if (c == '"' || (yaml && c == '\'')) {
+      // YAML: an apostrophe inside a plain scalar (O'Brien) opens no string.
+      if (c == '"' || i == 0 || std::string(" \t[{,:\n").find(text[i - 1]) != std::string::npos)
+        quote = c;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxNesting) TooDeep(name, line);
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+}
+
+// YAML block structure: indentation levels (a stack of indentations) plus the "- " and "? "
+// indicators that open a nested collection on the same line ("- - - x").
+void CheckBlockNesting(const std::string& text, const std::string& name) {
+  std::vector<std::size_t> indents;
+  std::istringstream in(text);
+  std::string raw;
+  int line = 0;
+  while (std::getline(in, raw)) {
+    ++line;
+    const std::size_t indent = raw.find_first_not_of(' ');
+    if (indent == std::string::npos || raw[indent] == '#' || raw[indent] == '\r') continue;
+    while (!indents.empty() && indents.back() > indent) indents.pop_back();
+    if (indents.empty() || indents.back() < indent) indents.push_back(indent);
+    std::size_t depth = indents.size();
+    for (std::size_t i = indent; i + 1 < raw.size() && (raw[i] == '-' || raw[i] == '?') &&
+                                 (raw[i + 1] == ' ' || raw[i + 1] == '\t');) {
+      ++depth;
+      i = raw.find_first_not_of(" \t", i + 1);
+      if (i == std::string::npos) break;
+    }
+    if (depth > static_cast<std::size_t>(kMaxNesting)) TooDeep(name, line);
+  }
+}
+
+// Open elements; comments, CDATA, processing instructions and declarations open none.
+void CheckXmlNesting(const std::string& text, const std::string& name) {
+  int depth = 0;
+  auto line_at = [&](std::size_t offset) {
+    const auto end = text.begin() + static_cast<std::ptrdiff_t>(offset);
+    return 1 + static_cast<int>(std::count(text.begin(), end, '\n'));
+  };
+  std::size_t i = 0;
+  while ((i = text.find('<', i)) != std::string::npos) {
+    auto skip_past = [&](const char* end) {
+      const std::size_t e = text.find(end, i);
+      i = e == std::string::npos ? text.size() : e + std::strlen(end);
+    };
+    if (text.compare(i, 4, "<!--") == 0) {
+      skip_past("-->");
+    } else if (text.compare(i, 9, "<![CDATA[") == 0) {
+      skip_past("]]>");
+    } else if (text.compare(i, 2, "<?") == 0) {
+      skip_past("?>");
+    } else if (text.compare(i, 2, "<!") == 0) {
+      skip_past(">");
+    } else if (text.compare(i, 2, "</") == 0) {
+      if (depth > 0) --depth;
+      skip_past(">");
+    } else {
+      // A start tag: find its '>' outside attribute quotes; "/>" closes it at once.
+      const std::size_t start = i;
+      char quote = 0;
+      for (++i; i < text.size(); ++i) {
+        if (quote != 0) {
+          if (text[i] == quote) quote = 0;
+        } else if (text[i] == '"' || text[i] == '\'') {
+          quote = text[i];
+        } else if (text[i] == '>') {
+          break;
+        }
+      }
+      const bool empty_element = i < text.size() && text[i - 1] == '/';
+      if (!empty_element && ++depth > kMaxNesting) TooDeep(name, line_at(start));
+      ++i;
+    }
+  }
+}
+
+}  // namespace
+
+void CheckNesting(const std::string& text, const std::string& name, TextSyntax syntax) {
+  switch (syntax) {
+    case TextSyntax::kJson:
+      CheckFlowNesting(text, name, false);
+      break;
+    case TextSyntax::kYaml:
+      CheckBlockNesting(text, name);
+      CheckFlowNesting(text, name, true);
+      break;
+    case TextSyntax::kXml:
+      CheckXmlNesting(text, name);
+      break;
+  }
 }
 
 json ParseJson(const std::string& text, const std::string& name) {
+  CheckNesting(text, name, TextSyntax::kJson);
   try {
     return json::parse(text);
   } catch (const json::exception& e) {

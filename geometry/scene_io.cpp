@@ -11,6 +11,7 @@
 #include "camera_io_internal.hpp"
 #include "sddt/camera.hpp"
 #include "sddt/error.hpp"
+#include "sddt/input_file.hpp"
 #include "sddt/projector.hpp"
 
 namespace sddt {
@@ -21,7 +22,6 @@ using geometry_internal::Number;
 using geometry_internal::NumberVector;
 using geometry_internal::ParseJson;
 using geometry_internal::PoseFromJson;
-using geometry_internal::ReadWholeFile;
 using geometry_internal::Vector3;
 using nlohmann::json;
 
@@ -137,8 +137,8 @@ Scene ReadScene(const std::string& path, const std::optional<std::string>& camer
   std::optional<PinholeCamera> intrinsics;
   if (camera_override) intrinsics = ReadCameraFile(*camera_override);
   const std::string base = std::filesystem::path(path).parent_path().string();
-  return ReadSceneText(ReadWholeFile(path), path, base.empty() ? std::string(".") : base,
-                       intrinsics);
+  return ReadSceneText(ReadInputFile(path, InputFileKind::kScene), path,
+                       base.empty() ? std::string(".") : base, intrinsics);
 }
 
 }  // namespace sddt

@@ -3,13 +3,11 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <iterator>
 #include <sstream>
 #include <string>
@@ -19,6 +17,7 @@
 
 #include "sddt/atomic_file.hpp"
 #include "sddt/error.hpp"
+#include "sddt/input_file.hpp"
 #include "sddt/sketch.hpp"
 
 namespace sddt {
@@ -306,10 +305,21 @@ class SketchSax {
   std::vector<int> lines_;
 };
 
-std::string ReadAll(std::istream& in) {
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+// A stream has no size to check first: read it in chunks up to the sketch file limit.
+std::string ReadAll(std::istream& in, const std::string& source) {
+  const std::uint64_t limit = MaxInputFileBytes(InputFileKind::kSketch);
+  std::string text;
+  char buffer[1 << 16];
+  while (in) {
+    in.read(buffer, sizeof buffer);
+    text.append(buffer, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > limit) {
+      throw InputError(source + ": more than " + std::to_string(limit >> 20) +
+                       " MiB read, the limit for a sketch file");
+    }
+  }
+  if (in.bad()) throw InputError(source + ": read error");
+  return text;
 }
 
 std::string StripBom(std::string text) {
@@ -391,21 +401,22 @@ bool LooksLikeJson(const std::string& text) {
 }  // namespace
 
 Sketch ReadSketchCsv(std::istream& in, const std::string& source_name) {
-  return ParseCsv(StripBom(ReadAll(in)), source_name);
+  return ParseCsv(StripBom(ReadAll(in, source_name)), source_name);
 }
 
 Sketch ReadSketchJson(std::istream& in, const std::string& source_name) {
-  return ParseJson(StripBom(ReadAll(in)), source_name);
+  return ParseJson(StripBom(ReadAll(in, source_name)), source_name);
+}
+
+Sketch ReadSketchText(const std::string& raw, const std::string& source_name) {
+  const std::string text = StripBom(raw);
+  if (Trim(text).empty())
+    Fail(source_name, 1, "empty file: expected rows of x,y or {\"points\": [[x, y], ...]}");
+  return LooksLikeJson(text) ? ParseJson(text, source_name) : ParseCsv(text, source_name);
 }
 
 Sketch ReadSketch(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open sketch file: " + std::strerror(errno));
-  const std::string text = StripBom(ReadAll(in));
-  if (in.bad()) throw InputError(path + ": read error");
-  if (Trim(text).empty())
-    Fail(path, 1, "empty file: expected rows of x,y or {\"points\": [[x, y], ...]}");
-  return LooksLikeJson(text) ? ParseJson(text, path) : ParseCsv(text, path);
+  return ReadSketchText(ReadInputFile(path, InputFileKind::kSketch), path);
 }
 
 void WriteSketchCsv(const Eigen::Matrix2Xd& points, const std::string& path) {

@@ -1,6 +1,7 @@
 // Preparation of a closed sketch: measures, arc-length resampling, smoothing, normalisation.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -10,8 +11,10 @@
 namespace sddt {
 namespace {
 
-void RequireFinite(const Eigen::Matrix2Xd& p, const char* what) {
-  if (!p.allFinite()) throw InputError(std::string(what) + ": the sketch has non-finite points");
+// Finite and within kMaxExactCoordinate, so that the sums of squares below cannot overflow.
+void RequireInRange(const Eigen::Matrix2Xd& p, const char* what) {
+  const std::string error = CoordinateRangeError(p, kMaxExactCoordinate);
+  if (!error.empty()) throw InputError(std::string(what) + ": " + error);
 }
 
 // Cumulative arc length at each vertex plus the closed perimeter at the end (size n + 1).
@@ -26,6 +29,31 @@ Eigen::VectorXd Cumulative(const Eigen::Matrix2Xd& closed) {
 }
 
 }  // namespace
+
+Eigen::Index FirstPointOutOfRange(const Eigen::Matrix2Xd& points, double limit) {
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    // Written so that NaN fails too.
+    if (!(std::abs(points(0, i)) <= limit && std::abs(points(1, i)) <= limit)) {
+      return i;
+    }
+  }
+  return -1;
+}
+
+std::string CoordinateRangeError(const Eigen::Matrix2Xd& points, double limit) {
+  const Eigen::Index i = FirstPointOutOfRange(points, limit);
+  if (i < 0) return "";
+  char text[200];
+  if (!points.col(i).allFinite()) {
+    std::snprintf(text, sizeof text, "point %lld is not finite (%g, %g)",
+                  static_cast<long long>(i), points(0, i), points(1, i));
+  } else {
+    std::snprintf(text, sizeof text,
+                  "point %lld (%.6g, %.6g) is outside the coordinate range |x|, |y| <= %.0e",
+                  static_cast<long long>(i), points(0, i), points(1, i), limit);
+  }
+  return text;
+}
 
 double BoundingBoxDiagonal(const Eigen::Matrix2Xd& points) {
   if (points.cols() == 0) return 0.0;
@@ -86,7 +114,7 @@ Eigen::VectorXd ArcLengthParameter(const Eigen::Matrix2Xd& closed) {
 
 Eigen::Matrix2Xd ResampleByArcLength(const Eigen::Matrix2Xd& closed, int n) {
   if (n < 3) throw InputError("ResampleByArcLength: need n >= 3, got " + std::to_string(n));
-  RequireFinite(closed, "ResampleByArcLength");
+  RequireInRange(closed, "ResampleByArcLength");
   const Eigen::Index m = closed.cols();
   if (m < 2) throw InputError("ResampleByArcLength: need at least 2 points");
   const Eigen::VectorXd c = Cumulative(closed);
@@ -163,7 +191,7 @@ Eigen::Matrix2Xd GaussianSmoothClosed(const Eigen::Matrix2Xd& closed, double sig
 }
 
 Normalisation NormaliseSketch(const Eigen::Matrix2Xd& closed) {
-  RequireFinite(closed, "NormaliseSketch");
+  RequireInRange(closed, "NormaliseSketch");
   if (closed.cols() < 3) throw InputError("NormaliseSketch: need at least 3 points");
   Normalisation normalisation;
   normalisation.centre = Centroid(closed);

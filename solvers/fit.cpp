@@ -366,8 +366,24 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
   const int direction = SignedArea(polyline) >= 0.0 ? +1 : -1;
 
   const FitSize sizing = ChooseFitSize(polyline, options);
+  // Growing the blocks can pass the parameter limit; and the dense constraint Jacobian (up to
+  // n + 2 m rows of P doubles) must fit in memory: both checked in 64 bits before allocating.
+  if (!sizing.architecture.IsValid(&why)) throw InputError("fit: sized architecture: " + why);
+  constexpr std::int64_t kMaxJacobianBytes = std::int64_t{4} << 30;
+  const std::int64_t jacobian_bytes =
+      (sizing.sketch_samples + 2 * std::int64_t{sizing.cycle_samples}) *
+      sizing.architecture.NumParameters() * std::int64_t{sizeof(double)};
+  if (jacobian_bytes > kMaxJacobianBytes) {
+    throw InputError("fit: " + std::to_string(sizing.architecture.NumParameters()) +
+                     " parameters with " + std::to_string(sizing.sketch_samples) + " + 2 x " +
+                     std::to_string(sizing.cycle_samples) +
+                     " samples need a constraint Jacobian of " +
+                     std::to_string(jacobian_bytes >> 20) + " MiB; at most " +
+                     std::to_string(kMaxJacobianBytes >> 20) +
+                     " MiB are allowed: use a smaller network or fewer samples");
+  }
   s.architecture = sizing.architecture.Describe();
-  s.num_parameters = sizing.architecture.NumParameters();
+  s.num_parameters = static_cast<int>(sizing.architecture.NumParameters());  // <= kMaxParameters
   s.complexity = sizing.complexity;
   s.sketch_samples = sizing.sketch_samples;
   s.cycle_samples = sizing.cycle_samples;

@@ -3,8 +3,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <sstream>
 
@@ -162,6 +164,101 @@ TEST_F(CliCore, BadFilesExitOne) {
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.err.find("non-finite"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(Path("t.csv")));
+}
+
+// Hostile model files (each well-formed JSON): every subcommand that reads a model exits 1 within
+// seconds with the file and the field in the message, and writes nothing. Before: a SIGSEGV for a
+// wrapping parameter count, a hang for scale 1e308, "Hausdorff distance inf" with exit 0, a cycle
+// of eight identical points, or 2^64 - 1 read as direction -1.
+TEST_F(CliCore, HostileModelsExitOneQuicklyAndWriteNothing) {
+  // init with a parameter count past the limit (it wrapped an int: SIGSEGV).
+  const Result big = Run("init --blocks 16 --width 4096 --depth 16 -o '" + Path("x.json") + "'");
+  EXPECT_EQ(big.code, 1) << big.err;
+  EXPECT_NE(big.err.find("8055554112 parameters"), std::string::npos) << big.err;
+  EXPECT_NE(big.err.find("at most 8388608"), std::string::npos) << big.err;
+  EXPECT_FALSE(fs::exists(Path("x.json")));
+  const std::string good = Path("good.json");
+  ASSERT_EQ(Run("init --radius 2 --blocks 2 --width 4 -o '" + good + "'").code, 0);
+  const nlohmann::json valid = nlohmann::json::parse(Read(good));
+  struct Hostile {
+    const char* name;
+    std::function<std::string(nlohmann::json)> text;
+    std::string expected;
+  };
+  const std::vector<Hostile> cases = {
+      {"params_overflow",
+       [](nlohmann::json j) {
+         j["architecture"]["blocks"] = 16;
+         j["architecture"]["width"] = 4096;
+         j["architecture"]["depth"] = 16;
+         return j.dump();
+       },
+       "field 'architecture': the architecture has 8055554112 parameters"},
+      {"scale_1e308",
+       [](nlohmann::json j) {
+         j["normalisation"]["scale"] = 1e308;
+         return j.dump();
+       },
+       "field 'normalisation.scale': expected a number in [1e-12, 1e+12], found 1e+308"},
+      {"radius_1e308",
+       [](nlohmann::json j) {
+         j["base"]["radius"] = 1e308;
+         return j.dump();
+       },
+       "field 'base.radius'"},
+      {"weights_1e200",
+       [](nlohmann::json j) {
+         for (auto& p : j["parameters"]) p = 1e200;
+         return j.dump();
+       },
+       "field 'parameters': the model's learned cycle is unusable"},
+      {"direction_2p64m1",
+       [](nlohmann::json j) {
+         j["base"]["direction"] = "@";
+         std::string text = j.dump();
+         text.replace(text.find("\"@\""), 3, "18446744073709551615");
+         return text;
+       },
+       "field 'base.direction': expected +1 or -1, found 18446744073709551615"},
+  };
+  const std::string sketch = std::string(SDDT_SOURCE_DIR) + "/datasets/silhouettes/star.csv";
+  const std::string scene = std::string(SDDT_SOURCE_DIR) + "/datasets/scenes/star-wall-oblique.json";
+  for (const Hostile& c : cases) {
+    const std::string model = Path(std::string(c.name) + ".json");
+    std::ofstream(model) << c.text(valid);
+    const std::string out = Path("out");
+    for (const std::string& command :
+         {"info '" + model + "'", "info --json '" + model + "'",
+          "cycle '" + model + "' --samples 8 -o '" + out + ".csv'",
+          "rollout '" + model + "' --start 1,0,0 --duration 1 -o '" + out + ".csv'",
+          "eval '" + model + "' '" + sketch + "'", "eval --json '" + model + "' '" + sketch + "'",
+          "plot '" + model + "' --sketch '" + sketch + "' -o '" + out + ".png'",
+          "plot '" + model + "' --kind all -o '" + out + ".png'",
+          "overlay '" + model + "' --scene '" + scene + "' -o '" + out + ".png'",
+          "gallery '" + model + "' '" + sketch + "' -o '" + out + ".png'"}) {
+      const auto start = std::chrono::steady_clock::now();
+      const Result r = Run(command);
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      EXPECT_EQ(r.code, 1) << command << "\n" << r.out << r.err;
+      EXPECT_NE(r.err.find(model + ": " + c.expected), std::string::npos) << command << "\n" << r.err;
+      EXPECT_EQ(r.out.find("inf"), std::string::npos) << command << "\n" << r.out;
+      EXPECT_LT(seconds, 10.0) << command;
+      EXPECT_FALSE(fs::exists(out + ".csv")) << command;
+      EXPECT_FALSE(fs::exists(out + ".png")) << command;
+    }
+  }
+}
+
+// A network that passes the parameter limit but whose fit would need tens of GiB for the
+// constraint Jacobian is refused before anything is allocated (64-bit size, a stated bound).
+TEST_F(CliCore, FitRefusesANetworkPastTheMemoryBound) {
+  const std::string sketch = std::string(SDDT_SOURCE_DIR) + "/datasets/silhouettes/star.csv";
+  const Result r = Run("fit '" + sketch + "' --width 512 --depth 2 -q -o '" + Path("m.json") + "'");
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("4333600 parameters"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("at most 4096 MiB"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(Path("m.json")));
 }
 
 TEST_F(CliCore, UsageErrorsExitTwo) {

@@ -5,10 +5,13 @@
 #include "sddt/floquet.hpp"
 
 #include <cmath>
+#include <string>
 
 #include <gtest/gtest.h>
 
 #include "sddt/error.hpp"
+#include "sddt/model.hpp"
+#include "sddt/policy.hpp"
 
 namespace sddt {
 namespace {
@@ -109,6 +112,24 @@ TEST(Floquet, RejectsBadOptions) {
   FloquetOptions options;
   options.steps_per_period = 2;
   EXPECT_THROW(ComputeFloquet(policy, 1e-4, options), InputError);
+}
+
+// A fuzzed model whose variational equation stays finite over one coarse period while the
+// eigenvalues of its monodromy matrix overflow: before, the report held NaN multipliers; now it
+// is an error that says what overflowed.
+TEST(Floquet, OverflowingMultipliersAreAnErrorNotNaN) {
+  const Policy policy(LoadModel(std::string(SDDT_SOURCE_DIR) +
+                                "/tests/fuzz/regressions/model/"
+                                "floquet-monodromy-overflows-to-nan-eigenvalues.json"));
+  FloquetOptions options;
+  options.steps_per_period = 64;
+  try {
+    const FloquetReport report = ComputeFloquet(policy, 1e-4, options);
+    ADD_FAILURE() << "expected sddt::Error, got\n" << report.ToText();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("Floquet: the multipliers overflow"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include "sddt/inn.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -354,6 +356,81 @@ TEST(InnArchitecture, CountsAndValidation) {
   EXPECT_NE(why.find("depth"), std::string::npos);
   EXPECT_THROW(CouplingInn{a}, InputError);
   EXPECT_THROW(ActivationFromString("relu"), InputError);
+}
+
+TEST(InnArchitecture, CountsAreSixtyFourBitAndBounded) {
+  // 16 blocks of 1-4096x16-2 subnets: 8.05e9 parameters, which an int count wrapped.
+  const InnArchitecture big = Arch(16, 4096, 16, 0, Activation::kTanh);
+  const std::int64_t w = 4096;
+  const std::int64_t subnet = (w + w) + 15 * (w * w + w) + (2 * w + 2);
+  EXPECT_EQ(big.NumSubnetParameters(), subnet);
+  EXPECT_EQ(big.NumParameters(), 32 * subnet);
+  std::string why;
+  EXPECT_FALSE(big.IsValid(&why));
+  EXPECT_NE(why.find(std::to_string(32 * subnet) + " parameters"), std::string::npos) << why;
+  EXPECT_NE(why.find("at most " + std::to_string(InnArchitecture::kMaxParameters)),
+            std::string::npos)
+      << why;
+  EXPECT_THROW(CouplingInn{big}, InputError);
+  EXPECT_EQ(big.Describe().rfind("invalid architecture", 0), 0u) << big.Describe();
+  // Just inside the limit and just past it.
+  InnArchitecture a = Arch(1, 2048, 1, 0, Activation::kTanh);  // 2 x 8194 parameters
+  EXPECT_TRUE(a.IsValid(&why)) << why;
+  a.depth = 2;  // 2 x (4096 + 4196352 + 4098) = 8409092 > 8388608
+  EXPECT_FALSE(a.IsValid(&why));
+  EXPECT_NE(why.find("8409092"), std::string::npos) << why;
+  // Fields outside their ranges say so, and counts that would overflow 64 bits throw instead of
+  // wrapping.
+  InnArchitecture huge = Arch(1, std::numeric_limits<int>::max(), std::numeric_limits<int>::max(),
+                              std::numeric_limits<int>::max(), Activation::kTanh);
+  EXPECT_FALSE(huge.IsValid(&why));
+  EXPECT_NE(why.find("width must be an integer in [1, 4096]"), std::string::npos) << why;
+  EXPECT_THROW(huge.NumParameters(), InputError);
+  EXPECT_EQ(huge.Describe().rfind("invalid architecture", 0), 0u);
+}
+
+TEST(Inn, ImagesThatLeaveDoublePrecisionAreRefused) {
+  const InnArchitecture arch = Arch(3, 8, 2, 1, Activation::kTanh);
+  CouplingInn inn(arch, 1);
+  inn.Initialise(2, 0.3);
+  // A sane network passes and its image of a circle is returned.
+  EXPECT_EQ(SampleImageOfCircle(inn, Eigen::Vector2d::Zero(), 1.0, 1e-4).cols() >= 4096, true);
+  // Finite but huge weights: the shifts reach 1e200 and every point of the circle lands on the
+  // same image; before, these went on as inf or a polyline of identical points.
+  for (double scale : {1e200, 1e300}) {
+    inn.Initialise(2, scale);
+    try {
+      SampleImageOfCircle(inn, Eigen::Vector2d::Zero(), 1.0, 1e-4);
+      ADD_FAILURE() << "expected sddt::Error for weights of " << scale;
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("at phase"), std::string::npos) << what;
+      EXPECT_TRUE(what.find("not finite") != std::string::npos ||
+                  what.find("farther than 1e+06") != std::string::npos)
+          << what;
+    }
+  }
+  // Within range but not invertible in double precision: every coupling scales by exp(-20), so
+  // after 20 blocks the images of all points coincide (to rounding) near the last shift.
+  InnArchitecture contracting = Arch(20, 1, 1, 0, Activation::kTanh);
+  contracting.clamp = 20.0;
+  CouplingInn flat(contracting);
+  Eigen::VectorXd theta = Eigen::VectorXd::Zero(flat.num_parameters());
+  const std::int64_t per_subnet = contracting.NumSubnetParameters();  // W1, b1, W_out (2), b_out
+  for (int q = 0; q < 2 * contracting.blocks; ++q) {
+    theta[q * per_subnet + 4] = -1e3;  // raw log-scale: s = -clamp
+    theta[q * per_subnet + 5] = 0.5;   // shift
+  }
+  flat.set_parameters(theta);
+  const Eigen::Matrix2Xd y = 0.5 * Eigen::Matrix2Xd::Random(2, 16);
+  const Eigen::Matrix2Xd x = flat.Forward(y);
+  ASSERT_TRUE(x.allFinite());
+  ASSERT_LT(x.cwiseAbs().maxCoeff(), 10.0);
+  const ImageCheck check = CheckImages(flat, y, x);
+  EXPECT_FALSE(check.ok());
+  EXPECT_NE(check.reason.find("not invertible in double precision"), std::string::npos)
+      << check.reason;
+  EXPECT_THROW(SampleImageOfCircle(flat, Eigen::Vector2d::Zero(), 1.0, 1e-4), Error);
 }
 
 TEST(Inn, InitialisationIsDeterministicForASeed) {

@@ -2,15 +2,19 @@
 // message that names the offending field.
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "fuzz/model_fuzz_body.hpp"
 #include "sddt/error.hpp"
 #include "sddt/model.hpp"
 #include "sddt/policy.hpp"
@@ -181,10 +185,10 @@ TEST_F(ModelIo, MalformedFilesNameTheField) {
       {"missing mu", [](Json& j) { j["base"].erase("mu"); }, {"field 'base.mu'", "missing"}},
       {"mu wrong type",
        [](Json& j) { j["base"]["mu"] = "fast"; },
-       {"field 'base.mu'", "expected a positive number", "string"}},
+       {"field 'base.mu'", "expected a number in [0.001, 1000]", "string"}},
       {"mu negative",
        [](Json& j) { j["base"]["mu"] = -1.0; },
-       {"field 'base.mu'", "expected a positive number"}},
+       {"field 'base.mu'", "expected a number in [0.001, 1000]", "found -1"}},
       {"alpha zero", [](Json& j) { j["base"]["alpha"] = 0; }, {"field 'base.alpha'"}},
       {"radius missing", [](Json& j) { j["base"].erase("radius"); }, {"field 'base.radius'"}},
       {"centre length",
@@ -215,7 +219,7 @@ TEST_F(ModelIo, MalformedFilesNameTheField) {
        {"field 'parameters'", "array"}},
       {"blocks zero",
        [](Json& j) { j["architecture"]["blocks"] = 0; },
-       {"field 'architecture.blocks'", "positive integer"}},
+       {"field 'architecture.blocks'", "expected an integer in [1, 256]", "found 0"}},
       {"width float",
        [](Json& j) { j["architecture"]["width"] = 2.5; },
        {"field 'architecture.width'"}},
@@ -278,6 +282,193 @@ TEST_F(ModelIo, MalformedFilesNameTheField) {
   EXPECT_TRUE(ModelFromJsonString(j.dump(), "m").provenance_json.empty());
 }
 
+// Integer fields are compared without a conversion that could wrap, and each error names the
+// field and its range.
+TEST_F(ModelIo, IntegerFieldsAreRangeChecked) {
+  const std::string valid = ModelToJsonString(RandomModel());
+  // Replaces the text of one field's value (nlohmann would print 2^64 - 1 as an unsigned number,
+  // but 1e30 or -2^63 are easier to write literally).
+  auto with = [&](const std::string& key_in_object, const std::string& key,
+                  const std::string& literal) {
+    Json j = Json::parse(valid);
+    j[key_in_object][key] = "@value@";
+    std::string text = j.dump();
+    text.replace(text.find("\"@value@\""), 9, literal);
+    return LoadError(text);
+  };
+  struct Case {
+    const char* object;
+    const char* key;
+    const char* literal;
+    std::vector<std::string> expected;
+  };
+  const std::vector<Case> cases = {
+      // Was read as -1 (clockwise) without a word.
+      {"base", "direction", "18446744073709551615",
+       {"field 'base.direction'", "+1 or -1", "18446744073709551615"}},
+      {"base", "direction", "18446744073709551617", {"field 'base.direction'", "+1 or -1"}},
+      {"base", "direction", "-9223372036854775808", {"field 'base.direction'", "+1 or -1"}},
+      {"base", "direction", "4294967295", {"field 'base.direction'", "+1 or -1"}},
+      {"base", "direction", "1.0", {"field 'base.direction'", "+1 or -1"}},
+      {"architecture", "blocks", "18446744073709551615",
+       {"field 'architecture.blocks'", "[1, 256]", "18446744073709551615"}},
+      {"architecture", "blocks", "4294967297", {"field 'architecture.blocks'", "[1, 256]"}},
+      {"architecture", "width", "-9223372036854775808",
+       {"field 'architecture.width'", "[1, 4096]"}},
+      {"architecture", "width", "4097", {"field 'architecture.width'", "[1, 4096]", "4097"}},
+      {"architecture", "depth", "17", {"field 'architecture.depth'", "[1, 16]"}},
+      {"architecture", "depth", "1e30", {"field 'architecture.depth'", "[1, 16]"}},
+      {"architecture", "fourier_frequencies", "65",
+       {"field 'architecture.fourier_frequencies'", "[0, 64]"}},
+  };
+  for (const Case& c : cases) {
+    const std::string error = with(c.object, c.key, c.literal);
+    ASSERT_FALSE(error.empty()) << c.key << " = " << c.literal << ": loaded";
+    for (const std::string& piece : c.expected) {
+      EXPECT_NE(error.find(piece), std::string::npos)
+          << c.literal << ": '" << error << "' lacks '" << piece << "'";
+    }
+  }
+  // The version: a huge unsigned value is not version 1 modulo 2^64.
+  Json j = Json::parse(valid);
+  j["version"] = "@value@";
+  std::string text = j.dump();
+  text.replace(text.find("\"@value@\""), 9, "18446744073709551617");  // beyond 64 bits: a float
+  EXPECT_NE(LoadError(text).find("field 'version'"), std::string::npos) << LoadError(text);
+  j["version"] = std::numeric_limits<std::uint64_t>::max();
+  EXPECT_NE(LoadErrorOf(j).find("field 'version'"), std::string::npos);
+  // Both spellings of the directions still load.
+  j = Json::parse(valid);
+  j["base"]["direction"] = 1;
+  EXPECT_EQ(ModelFromJsonString(j.dump(), "m").base.direction, 1);
+  j["base"]["direction"] = -1;
+  EXPECT_EQ(ModelFromJsonString(j.dump(), "m").base.direction, -1);
+}
+
+// An architecture whose parameter count wrapped an int: refused with the count and the limit,
+// before the parameters are read.
+TEST_F(ModelIo, ParameterCountIsCheckedInSixtyFourBits) {
+  Json j = Json::parse(ModelToJsonString(RandomModel()));
+  j["architecture"]["blocks"] = 16;
+  j["architecture"]["width"] = 4096;
+  j["architecture"]["depth"] = 16;
+  j["architecture"]["fourier_frequencies"] = 0;
+  const std::string error = LoadErrorOf(j);
+  EXPECT_NE(error.find("field 'architecture'"), std::string::npos) << error;
+  EXPECT_NE(error.find("8055554112 parameters"), std::string::npos) << error;
+  EXPECT_NE(error.find("at most 8388608"), std::string::npos) << error;
+  // Smaller, within int, but still past the limit.
+  j["architecture"]["width"] = 2048;
+  j["architecture"]["depth"] = 3;
+  EXPECT_NE(LoadErrorOf(j).find("at most 8388608"), std::string::npos) << LoadErrorOf(j);
+}
+
+// Real fields: finite and in the documented ranges, the field and the range in the message and
+// numbers printed short (not as 309 digits).
+TEST_F(ModelIo, RealFieldsAreRangeChecked) {
+  const Json valid = Json::parse(ModelToJsonString(RandomModel()));
+  const std::vector<Malformation> cases = {
+      {"scale huge",
+       [](Json& j) { j["normalisation"]["scale"] = 1e308; },
+       {"field 'normalisation.scale'", "[1e-12, 1e+12]", "1e+308"}},
+      {"scale tiny",
+       [](Json& j) { j["normalisation"]["scale"] = 1e-300; },
+       {"field 'normalisation.scale'", "[1e-12, 1e+12]"}},
+      {"normalisation centre",
+       [](Json& j) { j["normalisation"]["centre"][0] = -1e300; },
+       {"field 'normalisation.centre[0]'", "[-1e+12, 1e+12]"}},
+      {"radius huge",
+       [](Json& j) { j["base"]["radius"] = 1e308; },
+       {"field 'base.radius'", "[0.001, 1000]"}},
+      {"radius 1e155", [](Json& j) { j["base"]["radius"] = 1e155; }, {"field 'base.radius'"}},
+      {"base centre",
+       [](Json& j) { j["base"]["centre"][1] = 1e200; },
+       {"field 'base.centre[1]'", "[-1000, 1000]"}},
+      {"mu huge", [](Json& j) { j["base"]["mu"] = 1e300; }, {"field 'base.mu'"}},
+      {"alpha tiny", [](Json& j) { j["base"]["alpha"] = 1e-300; }, {"field 'base.alpha'"}},
+      {"speed huge",
+       [](Json& j) { j["base"]["angular_speed"] = 1e308; },
+       {"field 'base.angular_speed'", "[0.001, 1000]"}},
+      {"clamp", [](Json& j) { j["architecture"]["clamp"] = 21; }, {"(0, 20]"}},
+      {"translation",
+       [](Json& j) { j["T_world_surface"][1][3] = 1e300; },
+       {"field 'T_world_surface[1][3]'", "[-1e+12, 1e+12]"}},
+  };
+  for (const Malformation& c : cases) {
+    Json j = valid;
+    c.mutate(j);
+    const std::string error = LoadErrorOf(j);
+    ASSERT_FALSE(error.empty()) << c.name << ": loaded";
+    EXPECT_LT(error.size(), 300u) << c.name << ": " << error;
+    for (const std::string& piece : c.expected) {
+      EXPECT_NE(error.find(piece), std::string::npos)
+          << c.name << ": '" << error << "' lacks '" << piece << "'";
+    }
+  }
+  // The same ranges hold for a model made in memory.
+  Model m = RandomModel();
+  m.normalisation.scale = 1e308;
+  std::string why;
+  EXPECT_FALSE(m.IsValid(&why));
+  EXPECT_NE(why.find("normalisation.scale"), std::string::npos) << why;
+  m = RandomModel();
+  m.base.radius = 1e155;
+  EXPECT_FALSE(m.IsValid(&why));
+  EXPECT_NE(why.find("radius must be a number in [0.001, 1000], found 1e+155"), std::string::npos)
+      << why;
+  m = RandomModel();
+  m.X_WS.translation().x() = 1e300;
+  EXPECT_FALSE(m.IsValid(&why));
+  EXPECT_NE(why.find("T_world_surface"), std::string::npos) << why;
+  EXPECT_THROW(Model::Identity(1e308), InputError);
+  EXPECT_THROW(Model::Identity(1.0, Eigen::Vector2d(1e300, 0.0)), InputError);
+}
+
+// Finite but huge weights: the file is well formed, but its network overflows on the base cycle.
+// The reader refuses it naming the file and the field, and so do the uses of a model made in
+// memory: the policy (its learned cycle) and the adaptive image of its circle that eval measures.
+TEST_F(ModelIo, OverflowingWeightsAreRefusedWhereTheyAreUsed) {
+  Model model = RandomModel();
+  model.parameters.setConstant(1e200);
+  const std::string error = LoadError(ModelToJsonString(model));
+  EXPECT_EQ(error.rfind("model.json: field 'parameters': ", 0), 0u) << error;
+  EXPECT_NE(error.find("learned cycle is unusable at sample"), std::string::npos) << error;
+  try {
+    const Policy policy(model);
+    ADD_FAILURE() << "expected sddt::Error";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_TRUE(what.find("farther than 1e+06") != std::string::npos ||
+                what.find("not finite") != std::string::npos)
+        << what;
+  }
+  CouplingInn inn(model.architecture);
+  inn.set_parameters(model.parameters);
+  EXPECT_THROW(SampleImageOfCircle(inn, model.base.centre, model.base.radius, 1e-6), Error);
+  // Moderate weights still load: the check is about double precision, not about the shape.
+  model.parameters = RandomModel().parameters * 3.0;
+  EXPECT_EQ(LoadError(ModelToJsonString(model)), "");
+}
+
+TEST_F(ModelIo, DirectoriesAndOversizedFilesAreNotRead) {
+  try {
+    LoadModel(dir_.string());
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
+  // A sparse file just past the limit is refused by its size, without reading it.
+  const std::string big = (dir_ / "big.json").string();
+  { std::ofstream(big) << "{"; }
+  fs::resize_file(big, Model::kMaxFileBytes + 1);
+  try {
+    LoadModel(big);
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("at most 256 MiB"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(ModelIo, IsValidChecksEverything) {
   std::string why;
   Model m = RandomModel();
@@ -293,6 +484,28 @@ TEST_F(ModelIo, IsValidChecksEverything) {
   m.provenance_json = "[1]";
   EXPECT_FALSE(m.IsValid(&why));
   EXPECT_THROW(ModelToJsonString(m), InputError);
+}
+
+// The fuzz_model corpus and every crash it found, replayed through the fuzzer's own body
+// (tests/fuzz/model_fuzz_body.hpp): a reader that throws anything but sddt::Error, or a loaded
+// model that computes a NaN, fails here without clang.
+TEST(ModelFuzzCorpus, ReplaysWithoutCrashing) {
+  const fs::path fuzz = fs::path(SDDT_SOURCE_DIR) / "tests" / "fuzz";
+  int replayed = 0, regressions = 0;
+  for (const char* top : {"corpus", "regressions"}) {
+    const fs::path dir = fuzz / top / "model";
+    if (!fs::is_directory(dir)) continue;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      std::ifstream in(entry.path(), std::ios::binary);
+      const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      SCOPED_TRACE(entry.path().string());
+      fuzz::FuzzModel(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
+      ++replayed;
+      if (std::string(top) == "regressions") ++regressions;
+    }
+  }
+  EXPECT_GE(replayed, 50);
+  EXPECT_GE(regressions, 1);
 }
 
 }  // namespace

@@ -97,10 +97,10 @@ cli::Command SetupBench(CLI::App& app) {
   sub->add_option("--shapes", o->shapes, "Only these shapes (comma-separated manifest names)")
       ->delimiter(',');
   sub->add_option("-j,--jobs", o->jobs, "Worker threads (each fit is single-threaded)")
-      ->check(CLI::Range(1, 256))
+      ->transform(cli::IntegerIn(1, 256))
       ->capture_default_str();
   sub->add_option("--repeat", o->repeat, "Seeds 0..R-1 per (shape, method)")
-      ->check(CLI::Range(1, 1000))
+      ->transform(cli::IntegerIn(1, 1000))
       ->capture_default_str();
   sub->add_option("--max-time", o->max_time, "Wall-time budget per fit, seconds")
       ->check(CLI::PositiveNumber)
@@ -108,8 +108,9 @@ cli::Command SetupBench(CLI::App& app) {
   sub->add_option("--shard", o->shard,
                   "Run only the pairs whose 0-based index in (shape, method, seed) order is "
                   "i-1 modulo k (1-based i, e.g. a Slurm array's $SLURM_ARRAY_TASK_ID/k)");
-  sub->add_option("-o,--output", o->output, "CSV to write (the summary goes next to it as .md)")
-      ->required();
+  cli::Output(
+      sub->add_option("-o,--output", o->output, "CSV to write (the summary goes next to it as .md)")
+          ->required());
   sub->add_option("--models", o->models_dir,
                   "Also save every fitted model as DIR/<shape>.<method>.<seed>.model.json");
   sub->add_flag("--no-contact", o->no_contact,

@@ -17,9 +17,10 @@ cli::Command SetupBenchMerge(CLI::App& app) {
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
       "bench-merge", "Join the CSVs of sharded sddt bench runs and rewrite the summary");
-  sub->add_option("INPUTS", o->inputs, "Shard CSVs written by sddt bench")->required();
-  sub->add_option("-o,--output", o->output, "Merged CSV (the summary goes next to it as .md)")
-      ->required();
+  cli::Input(sub->add_option("INPUTS", o->inputs, "Shard CSVs written by sddt bench")->required());
+  cli::Output(
+      sub->add_option("-o,--output", o->output, "Merged CSV (the summary goes next to it as .md)")
+          ->required());
   return {sub, [o]() {
             const std::vector<ResultRow> rows = MergeResults(o->inputs);
             WriteResults(rows, o->output,

@@ -14,9 +14,11 @@ enum class ImageChannels {
   kBgr,       // three channels in OpenCV's order, alpha dropped (cv::IMREAD_COLOR)
 };
 
-// Reads PNG, JPG, BMP, TIFF, ... with cv::imread and the first frame of a GIF through
-// cv::VideoCapture, 8 bits per channel. Throws sddt::InputError naming the file when it does not
-// exist or cannot be decoded (with the formats expected).
+// Reads the file with ReadInputFile (at most 256 MiB) and decodes PNG, JPG, BMP, TIFF, ... with
+// cv::imdecode (OpenCV's log silenced meanwhile), the first frame of a GIF with FFmpeg through
+// cv::VideoCapture; 8 bits per channel. Throws sddt::InputError naming the file when it does not
+// exist, is not a file, is not an image (with the formats expected), is corrupt, or has more than
+// kMaxImagePixels pixels (checked from the header of PNG, JPEG and GIF before decoding).
 cv::Mat ReadImageFile(const std::string& path, ImageChannels channels);
 
 }  // namespace sddt::geometry_internal

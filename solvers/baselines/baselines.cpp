@@ -183,7 +183,8 @@ struct MlpView {
 NeuralOde::NeuralOde(int width, const Normalisation& normalisation, double alpha,
                      const Eigen::VectorXd& parameters)
     : width_(width), normalisation_(normalisation), alpha_(alpha) {
-  if (width < 1) throw InputError("NeuralOde: width must be >= 1");
+  if (width < 1 || width > kMaxWidth)
+    throw InputError("NeuralOde: width must be in [1, 1024], got " + std::to_string(width));
   if (!(normalisation.scale > 0.0) || !normalisation.centre.allFinite())
     throw InputError("NeuralOde: invalid normalisation");
   if (!(alpha > 0.0) || !std::isfinite(alpha)) throw InputError("NeuralOde: alpha must be > 0");
@@ -201,7 +202,8 @@ void NeuralOde::set_parameters(const Eigen::VectorXd& parameters) {
 
 NeuralOde NeuralOde::Random(int width, const Normalisation& normalisation, double alpha,
                             std::uint64_t seed) {
-  if (width < 1) throw InputError("NeuralOde: width must be >= 1");
+  if (width < 1 || width > kMaxWidth)
+    throw InputError("NeuralOde: width must be in [1, 1024], got " + std::to_string(width));
   std::mt19937_64 rng(seed);
   Eigen::VectorXd p = Eigen::VectorXd::Zero(NumParameters(width));
   auto fill = [&](int offset, int rows, int cols) {
@@ -273,7 +275,7 @@ double NeuralOdeRolloutLoss(const NeuralOde& ode, const Eigen::Matrix2Xd& target
   if (k_samples < 3 || substeps < 1) throw InputError("NeuralOdeRolloutLoss: need >= 3 targets");
   const Eigen::Index steps = k_samples * substeps;
   const double h = NeuralOde::kPeriod / static_cast<double>(steps);
-  const int np = NeuralOde::NumParameters(ode.width());
+  const auto np = static_cast<int>(NeuralOde::NumParameters(ode.width()));  // width <= 1024
   if (gradient) gradient->setZero(np);
 
   Eigen::Matrix2Xd states(2, steps + 1);
@@ -346,7 +348,7 @@ bool NeuralOdeOptions::IsValid(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (width < 1 || width > 1024) return fail("width must be in [1, 1024]");
+  if (width < 1 || width > NeuralOde::kMaxWidth) return fail("width must be in [1, 1024]");
   if (samples < 8 || samples > 100000) return fail("samples must be in [8, 100000]");
   if (substeps < 1 || substeps > 64) return fail("substeps must be in [1, 64]");
   if (pretrain_iterations < 0 || iterations < 0)
@@ -385,7 +387,7 @@ NeuralOde FitNeuralOde(const Eigen::Matrix2Xd& sketch, const NeuralOdeOptions& o
   const Eigen::Matrix2Xd targets = ToNormalised(n, ResampleByArcLength(sketch, options.samples));
   const int k = options.samples;
   NeuralOde ode = NeuralOde::Random(options.width, n, options.alpha, options.seed);
-  const int np = NeuralOde::NumParameters(options.width);
+  const auto np = static_cast<int>(NeuralOde::NumParameters(options.width));  // width <= 1024
   s.num_parameters = np;
 
   // Collocation warm start on the finite-difference velocity of the resampled sketch.

@@ -20,10 +20,10 @@ Command SetupCycle(CLI::App& app) {
   auto options = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
       "cycle", "Sample the learned limit cycle in the sketch's own 2D coordinates (header x,y)");
-  sub->add_option("MODEL", options->model, "Model file (JSON)")->required();
+  Input(sub->add_option("MODEL", options->model, "Model file (JSON)")->required());
   sub->add_option("--samples", options->samples, "Points at equal phases of the base cycle")
-      ->check(CLI::Range(1, 100000000));
-  sub->add_option("-o,--output", options->output, "CSV file to write (x,y)")->required();
+      ->transform(IntegerIn(1, 100000000));
+  Output(sub->add_option("-o,--output", options->output, "CSV file to write (x,y)")->required());
   return {sub, [options]() {
             const Policy policy(LoadModel(options->model));
             const Eigen::Matrix2Xd cycle = policy.LimitCycle(options->samples);

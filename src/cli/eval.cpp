@@ -23,13 +23,13 @@ Command SetupEval(CLI::App& app) {
   auto o = std::make_shared<Options>();
   CLI::App* sub =
       app.add_subcommand("eval", "Hausdorff distance between a model's learned cycle and a sketch");
-  sub->add_option("MODEL", o->model, "Model file")->required();
-  sub->add_option("SKETCH", o->sketch, "Sketch, scene JSON or silhouette image")->required();
+  Input(sub->add_option("MODEL", o->model, "Model file")->required());
+  Input(sub->add_option("SKETCH", o->sketch, "Sketch, scene JSON or silhouette image")->required());
   sub->add_option("--depth-mode", o->depth_mode, "Scene input: plane | z | range")
       ->capture_default_str();
   sub->add_option("--tolerance", o->verdict.max_hausdorff_normalised,
                   "Largest H, as a fraction of the bounding-box diagonal, of a good fit")
-      ->check(CLI::Range(1e-9, 1.0))
+      ->transform(NumberIn(1e-9, 1.0))
       ->capture_default_str();
   sub->add_flag("--json", o->json, "Print JSON");
   return {sub, [o]() {

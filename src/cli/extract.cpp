@@ -23,28 +23,28 @@ Command SetupExtract(CLI::App& app) {
       "extract",
       "Extract the outline of the largest shape of a silhouette image as a sketch (pixel units, y "
       "up, counter-clockwise)");
-  sub->add_option(
-         "IMAGE", options->image,
-         "Silhouette image (PNG, JPG, BMP, GIF frame): a dark shape on light ground, or an "
-         "alpha mask (used automatically when the alpha channel varies)")
-      ->required();
-  sub->add_option("-o,--output", options->output, "Outline CSV to write (x,y)")->required();
+  Input(sub->add_option(
+               "IMAGE", options->image,
+               "Silhouette image (PNG, JPG, BMP, GIF frame): a dark shape on light ground, or an "
+               "alpha mask (used automatically when the alpha channel varies)")
+            ->required());
+  Output(sub->add_option("-o,--output", options->output, "Outline CSV to write (x,y)")->required());
   sub->add_option("--threshold", options->threshold,
                   "Threshold 0..255 (default: Otsu on the luminance, 127 on alpha)")
-      ->check(CLI::Range(0, 255));
+      ->transform(IntegerIn(0, 255));
   sub->add_flag("--alpha", options->silhouette.use_alpha,
                 "Use the alpha channel as the mask (an error when the image has none)");
   sub->add_flag("--invert", options->silhouette.invert,
                 "Light shape on dark ground (with --alpha: the transparent part is the shape)");
   sub->add_option("--smooth", options->silhouette.smooth_sigma,
                   "Gaussian smoothing along the outline, sigma in pixels (sub-pixel outline)")
-      ->check(CLI::NonNegativeNumber);
+      ->transform(NonNegativeNumber());
   sub->add_option("--close", options->silhouette.close_radius,
                   "Morphological closing radius in pixels (fills gaps), applied first")
-      ->check(CLI::Range(0, 1000));
+      ->transform(IntegerIn(0, 1000));
   sub->add_option("--open", options->silhouette.open_radius,
                   "Morphological opening radius in pixels (removes specks and spurs)")
-      ->check(CLI::Range(0, 1000));
+      ->transform(IntegerIn(0, 1000));
   sub->add_flag("--largest", options->silhouette.accept_largest,
                 "Take the largest shape even when others of comparable size exist");
   return {sub, [options]() {

@@ -34,61 +34,65 @@ Command SetupFit(CLI::App& app) {
   auto o = std::make_shared<FitCliOptions>();
   CLI::App* sub = app.add_subcommand(
       "fit", "Fit an orbitally stable policy whose limit cycle traces the sketch");
-  sub->add_option("SKETCH", o->sketch,
-                  "Sketch (CSV x,y or JSON points), scene JSON (projected first) or silhouette "
-                  "image (outlined first)")
-      ->required();
-  sub->add_option("-o,--output", o->output, "Model file to write (only on success)")->required();
+  Input(sub->add_option("SKETCH", o->sketch,
+                        "Sketch (CSV x,y or JSON points), scene JSON (projected first) or "
+                        "silhouette image (outlined first)")
+            ->required());
+  Output(sub->add_option("-o,--output", o->output, "Model file to write (only on success)")
+             ->required());
   sub->add_option("--solver", o->solver, "One of: " + AvailableSolverNames())
       ->capture_default_str();
   o->blocks_option =
       sub->add_option("--blocks", o->fit.architecture.blocks,
                       "Coupling blocks (default: 8, more for intricate sketches, up to 16)")
-          ->check(CLI::Range(1, 256));
+          ->transform(IntegerIn(1, 256));
   sub->add_option("--width", o->fit.architecture.width, "Hidden units per subnet layer")
-      ->check(CLI::Range(1, 4096))
+      ->transform(IntegerIn(1, 4096))
       ->capture_default_str();
   sub->add_option("--depth", o->fit.architecture.depth, "Hidden layers per subnet")
-      ->check(CLI::Range(1, 16))
+      ->transform(IntegerIn(1, 16))
       ->capture_default_str();
   sub->add_option("--fourier", o->fit.architecture.fourier_frequencies,
                   "Fourier frequencies of the subnet inputs")
-      ->check(CLI::Range(0, 64))
+      ->transform(IntegerIn(0, 64))
       ->capture_default_str();
-  sub->add_option("--seed", o->fit.seed, "Seed of the initial weights")->capture_default_str();
+  sub->add_option("--seed", o->fit.seed, "Seed of the initial weights")
+      ->transform(AnyInteger<std::uint64_t>())
+      ->capture_default_str();
   sub->add_option("--max-time", o->fit.max_time_in_seconds, "Wall-time budget in seconds")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   sub->add_option("--max-iterations", o->fit.max_iterations,
                   "Iteration (evaluation) budget; 0: the solver's default")
-      ->check(CLI::NonNegativeNumber)
+      ->transform(IntegerIn(0, std::numeric_limits<int>::max()))
       ->capture_default_str();
   sub->add_option("--samples", o->fit.sketch_samples,
                   "Sketch samples n (arc-length resampling; default: 100 per bbox diagonal of "
                   "perimeter, 256 to 2048)")
-      ->check(CLI::Range(8, 100000));
+      ->transform(IntegerIn(8, 100000));
   sub->add_option("--cycle-samples", o->fit.cycle_samples, "Base-cycle samples m (default: n)")
-      ->check(CLI::Range(8, 100000));
+      ->transform(IntegerIn(8, 100000));
   sub->add_option("--regularization", o->fit.regularization, "Weight of the identity regulariser")
-      ->check(CLI::NonNegativeNumber)
+      ->transform(NonNegativeNumber())
       ->capture_default_str();
   sub->add_flag("--no-coarse-to-fine", o->no_coarse_to_fine,
                 "Fit the sketch itself from the start (no blurred first stages)");
   sub->add_flag("--no-phases", o->no_phases,
                 "Re-assign sketch phases to the nearest cycle sample instead of optimising them");
   sub->add_option("--max-gap", o->max_gap, "Largest closing gap, as a fraction of the perimeter")
-      ->check(CLI::Range(0.0, 1.0))
+      ->transform(NumberIn(0.0, 1.0))
       ->capture_default_str();
   sub->add_option("--depth-mode", o->depth_mode, "Scene input: plane | z | range")
       ->capture_default_str();
   sub->add_option("--tolerance", o->fit.verdict.max_hausdorff_normalised,
                   "Largest H, as a fraction of the bounding-box diagonal, of a good fit")
-      ->check(CLI::Range(1e-9, 1.0))
+      ->transform(NumberIn(1e-9, 1.0))
       ->capture_default_str();
   sub->add_flag("--strict", o->strict,
                 "A poor fit (H above --tolerance, a cycle more than 10 % longer or shorter than "
                 "the sketch, or a folded map) exits 4 and writes no model");
-  sub->add_option("--summary", o->summary_path, "Also write the full summary as JSON to this file");
+  Output(sub->add_option("--summary", o->summary_path,
+                         "Also write the full summary as JSON to this file"));
   sub->add_flag("--json", o->json, "Print the full summary as JSON");
   sub->add_flag("-q,--quiet", o->quiet, "No progress output");
   return {sub, [o]() {

@@ -24,13 +24,13 @@ Command SetupGallery(CLI::App& app) {
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
       "gallery", "Tile the cycles figures of several (model, sketch) pairs into one PNG");
-  sub->add_option("PAIRS", o->pairs, "MODEL SKETCH [MODEL SKETCH ...]")->required();
-  sub->add_option("-o,--output", o->output, "Image to write (PNG)")->required();
+  Input(sub->add_option("PAIRS", o->pairs, "MODEL SKETCH [MODEL SKETCH ...]")->required());
+  Output(sub->add_option("-o,--output", o->output, "Image to write (PNG)")->required());
   sub->add_option("--columns", o->columns, "Tiles per row")
-      ->check(CLI::Range(1, 64))
+      ->transform(IntegerIn(1, 64))
       ->capture_default_str();
   sub->add_option("--tile", o->tile, "Width and height of each tile in pixels")
-      ->check(CLI::Range(200, 4000))
+      ->transform(IntegerIn(200, 4000))
       ->capture_default_str();
   return {sub, [o]() {
             if (o->pairs.size() % 2 != 0) {

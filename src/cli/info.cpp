@@ -90,11 +90,11 @@ Command SetupInfo(CLI::App& app) {
   auto options = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
       "info", "Describe a model: architecture, base system, surface frame, Floquet multipliers");
-  sub->add_option("MODEL", options->model, "Model file (JSON)")->required();
+  Input(sub->add_option("MODEL", options->model, "Model file (JSON)")->required());
   sub->add_flag("--json", options->json, "Print the description as JSON");
   sub->add_option("--tolerance", options->tolerance,
                   "Tolerance on the Floquet multipliers (exponents: scaled by max(1, 2 mu, alpha))")
-      ->check(CLI::PositiveNumber);
+      ->transform(PositiveNumber());
   return {
       sub, [options]() {
         const Model model = LoadModel(options->model);

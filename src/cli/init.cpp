@@ -17,14 +17,23 @@ Command SetupInit(CLI::App& app) {
   auto options = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("init", "Write a model whose INN is the identity (the base system)");
   sub->add_option("--radius", options->radius, "Radius of the base cycle, in sketch units")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--centre", options->centre, "Centre of the base cycle x,y")->expected(2)->delimiter(',');
-  sub->add_option("--blocks", options->architecture.blocks, "Coupling blocks")->check(CLI::PositiveNumber);
-  sub->add_option("--width", options->architecture.width, "Hidden units per subnet layer")->check(CLI::PositiveNumber);
-  sub->add_option("--depth", options->architecture.depth, "Hidden layers per subnet")->check(CLI::PositiveNumber);
-  sub->add_option("--fourier", options->architecture.fourier_frequencies, "Fourier frequencies of the subnet inputs")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("-o,--output", options->output, "Model file to write")->required();
+      ->transform(PositiveNumber());
+  sub->add_option("--centre", options->centre, "Centre of the base cycle x,y")
+      ->expected(2)
+      ->delimiter(',')
+      ->transform(FiniteNumber());
+  // Any count the type holds: the architecture's own limits are checked when the model is built.
+  constexpr auto kIntMax = static_cast<std::uint64_t>(std::numeric_limits<int>::max());
+  sub->add_option("--blocks", options->architecture.blocks, "Coupling blocks")
+      ->transform(IntegerIn(1, kIntMax));
+  sub->add_option("--width", options->architecture.width, "Hidden units per subnet layer")
+      ->transform(IntegerIn(1, kIntMax));
+  sub->add_option("--depth", options->architecture.depth, "Hidden layers per subnet")
+      ->transform(IntegerIn(1, kIntMax));
+  sub->add_option("--fourier", options->architecture.fourier_frequencies,
+                  "Fourier frequencies of the subnet inputs")
+      ->transform(IntegerIn(0, kIntMax));
+  Output(sub->add_option("-o,--output", options->output, "Model file to write")->required());
   return {sub, [options]() {
             const Model model = Model::Identity(
                 options->radius, Eigen::Vector2d(options->centre[0], options->centre[1]),

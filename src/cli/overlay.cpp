@@ -18,16 +18,16 @@ Command SetupOverlay(CLI::App& app) {
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
       "overlay", "Draw the learned cycle and a rollout into the camera image of a scene");
-  sub->add_option("MODEL", o->model, "Model file (its X_WS places the cycle in the world)")
-      ->required();
-  sub->add_option("--scene", o->scene, "Scene JSON (camera, plane, the sketch's pixels)")
-      ->required();
-  sub->add_option("-o,--output", o->output, "Image to write (PNG)")->required();
-  sub->add_option("--image", o->image, "Camera image to draw on (the camera's size)");
-  sub->add_option("--camera", o->camera, "Camera file replacing the scene's intrinsics");
+  Input(sub->add_option("MODEL", o->model, "Model file (its X_WS places the cycle in the world)")
+            ->required());
+  Input(sub->add_option("--scene", o->scene, "Scene JSON (camera, plane, the sketch's pixels)")
+            ->required());
+  Output(sub->add_option("-o,--output", o->output, "Image to write (PNG)")->required());
+  Input(sub->add_option("--image", o->image, "Camera image to draw on (the camera's size)"));
+  Input(sub->add_option("--camera", o->camera, "Camera file replacing the scene's intrinsics"));
   sub->add_option("--rollout-periods", o->overlay.rollout_periods,
                   "Duration of the rollout in periods (0: none)")
-      ->check(CLI::NonNegativeNumber)
+      ->transform(NonNegativeNumber())
       ->capture_default_str();
   return {sub, [o]() {
             const Model model = LoadModel(o->model);

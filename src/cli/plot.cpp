@@ -19,18 +19,20 @@ Command SetupPlot(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("plot", "Render the paper's figures of a model as a PNG");
-  sub->add_option("MODEL", o->model, "Model file")->required();
-  sub->add_option("--sketch", o->sketch, "Target sketch, scene JSON or silhouette image");
+  Input(sub->add_option("MODEL", o->model, "Model file")->required());
+  Input(sub->add_option("--sketch", o->sketch, "Target sketch, scene JSON or silhouette image"));
   sub->add_option("--kind", o->kind, "cycles | field | transport | circles | trajectories | all")
       ->check(CLI::IsMember({"cycles", "field", "transport", "circles", "trajectories", "all"}))
       ->capture_default_str();
-  sub->add_option("-o,--output", o->output, "Image to write (PNG)")->required();
+  Output(sub->add_option("-o,--output", o->output, "Image to write (PNG)")->required());
   sub->add_option("--width", o->width, "Width in pixels (default 900, 1800 for all)")
-      ->check(CLI::Range(200, 20000));
+      ->transform(IntegerIn(200, 20000));
   sub->add_option("--height", o->height, "Height in pixels (default 900, 1200 for all)")
-      ->check(CLI::Range(200, 20000));
+      ->transform(IntegerIn(200, 20000));
   sub->add_option("--title", o->title, "Title of the `all` contact sheet");
-  sub->add_option("--seed", o->plot.seed, "Seed of the trajectory starts")->capture_default_str();
+  sub->add_option("--seed", o->plot.seed, "Seed of the trajectory starts")
+      ->transform(AnyInteger<std::uint64_t>())
+      ->capture_default_str();
   sub->add_option("--depth-mode", o->depth_mode, "Scene input: plane | z | range")
       ->capture_default_str();
   return {sub, [o]() {

@@ -33,21 +33,21 @@ Command SetupProject(CLI::App& app) {
       "project",
       "Project the pixels of a scene onto the surface (ray-plane, z-depth or range) and write the "
       "sketch in the surface frame");
-  sub->add_option("--scene", options->scene,
-                  "Scene JSON: camera (or camera_file), plane, pixels, depth_z, range")
-      ->required();
-  sub->add_option("--camera", options->camera,
-                  "Camera intrinsics file replacing the scene's (scene JSON, ROS camera_info YAML, "
-                  "OpenCV calibration YAML/XML); the pose stays in the scene");
+  Input(sub->add_option("--scene", options->scene,
+                        "Scene JSON: camera (or camera_file), plane, pixels, depth_z, range")
+            ->required());
+  Input(sub->add_option("--camera", options->camera,
+                        "Camera intrinsics file replacing the scene's (scene JSON, ROS camera_info "
+                        "YAML, OpenCV calibration YAML/XML); the pose stays in the scene"));
   sub->add_option("--depth", options->depth,
                   "plane: intersect rays with the scene's plane; z: per-pixel z-depth (depth_z); "
                   "range: per-pixel distance along the ray (range)")
       ->check(CLI::IsMember({"plane", "z", "range"}))
       ->capture_default_str();
-  sub->add_option("-o,--output", options->output,
-                  "OUT.json ({world_points, surface_points, points, T_world_surface, ...}) or "
-                  "OUT.csv (sketch x,y)")
-      ->required();
+  Output(sub->add_option("-o,--output", options->output,
+                         "OUT.json ({world_points, surface_points, points, T_world_surface, ...}) "
+                         "or OUT.csv (sketch x,y)")
+             ->required());
   return {
       sub, [options]() {
         const std::string ext = LowerExtension(options->output);

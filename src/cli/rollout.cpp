@@ -12,23 +12,24 @@
 namespace sddt::cli {
 namespace {
 
-// "x,y,z" -> three finite numbers, or false.
-bool ParseStart(const std::string& text, Eigen::Vector3d* p) {
-  std::istringstream in(text);
-  std::string item;
-  int i = 0;
-  while (std::getline(in, item, ',')) {
-    if (i == 3) return false;
-    std::size_t used = 0;
-    try {
-      (*p)[i] = std::stod(item, &used);
-    } catch (const std::exception&) {
-      return false;
-    }
-    if (used != item.size() || !std::isfinite((*p)[i])) return false;
-    ++i;
+// "x,y,z" -> three finite numbers (the number syntax of every option), or the reason why not.
+std::string ParseStart(const std::string& text, Eigen::Vector3d* p) {
+  const std::string expected = "expected three comma-separated numbers x,y,z";
+  std::vector<std::string> items;
+  std::size_t begin = 0;
+  for (std::size_t comma; (comma = text.find(',', begin)) != std::string::npos; begin = comma + 1)
+    items.push_back(text.substr(begin, comma - begin));
+  items.push_back(text.substr(begin));
+  if (items.size() != 3) {
+    return expected + ", got " + std::to_string(items.size()) + " in '" + text + "'";
   }
-  return i == 3 && text.back() != ',';
+  for (int i = 0; i < 3; ++i) {
+    std::string canonical;
+    const std::string error = ParseNumber(items[static_cast<std::size_t>(i)],
+                                          NumberSpec::Finite(), &canonical, &(*p)[i]);
+    if (!error.empty()) return "xyz"[i] + std::string(": ") + error;
+  }
+  return "";
 }
 
 Command SetupRollout(CLI::App& app) {
@@ -43,13 +44,11 @@ Command SetupRollout(CLI::App& app) {
   };
   auto options = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("rollout", "Integrate the policy from one or more starts");
-  sub->add_option("MODEL", options->model, "Model file (JSON)")->required();
+  Input(sub->add_option("MODEL", options->model, "Model file (JSON)")->required());
   const CLI::Validator xyz(
       [](std::string& value) {
         Eigen::Vector3d p;
-        return ParseStart(value, &p)
-                   ? std::string()
-                   : "expected three comma-separated numbers x,y,z, got '" + value + "'";
+        return ParseStart(value, &p);
       },
       "x,y,z");
   sub->add_option("--start", options->starts,
@@ -59,12 +58,13 @@ Command SetupRollout(CLI::App& app) {
       ->check(xyz);
   sub->add_option("--duration", options->duration, "Integration time")
       ->required()
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--dt", options->dt, "Sample spacing (and RK4 step)")->check(CLI::PositiveNumber);
+      ->transform(PositiveNumber());
+  sub->add_option("--dt", options->dt, "Sample spacing (and RK4 step)")->transform(PositiveNumber());
   sub->add_option("--method", options->method, "Integrator")
       ->check(CLI::IsMember({"rk4", "dopri5"}));
   sub->add_flag("--world", options->world, "Starts and output in world coordinates (X_WS)");
-  sub->add_option("-o,--output", options->output, "CSV file to write (traj,t,x,y,z)")->required();
+  Output(sub->add_option("-o,--output", options->output, "CSV file to write (traj,t,x,y,z)")
+             ->required());
   return {sub, [options]() {
             const Policy policy(LoadModel(options->model));
             Eigen::Matrix3Xd starts(3, static_cast<Eigen::Index>(options->starts.size()));

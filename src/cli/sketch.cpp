@@ -12,6 +12,7 @@
 #include "command.hpp"
 #include "sddt/camera.hpp"
 #include "sddt/error.hpp"
+#include "sddt/input_file.hpp"
 #include "sddt/plot.hpp"
 
 namespace sddt::cli {
@@ -20,14 +21,20 @@ namespace {
 // A scene for drawing needs only the camera and the plane: the scene reader insists on pixels,
 // so a scene without them gets one placeholder pixel (the window replaces them by the stroke).
 Scene ReadDrawingScene(const std::string& path, const std::string& camera_path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the scene file");
-  std::stringstream text;
-  text << in.rdbuf();
-  nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
+  const std::string text = ReadInputFile(path, InputFileKind::kScene);
+  // dump() recurses once per level: deeper values are dropped while parsing, and the scene reader
+  // then refuses the original text for its nesting.
+  bool deep = false;
+  nlohmann::json j = nlohmann::json::parse(
+      text,
+      [&deep](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+        deep = deep || depth > 100;
+        return !deep;
+      },
+      false);
   if (j.is_object() && (!j.contains("pixels") || (j["pixels"].is_array() && j["pixels"].empty())))
     j["pixels"] = nlohmann::json::array({nlohmann::json::array({0.0, 0.0})});
-  const std::string fixed = j.is_discarded() ? text.str() : j.dump();
+  const std::string fixed = j.is_discarded() || deep ? text : j.dump();
   std::optional<PinholeCamera> intrinsics;
   if (!camera_path.empty()) intrinsics = ReadCameraFile(camera_path);
   const std::string dir = std::filesystem::path(path).parent_path().string();
@@ -47,24 +54,27 @@ Command SetupSketch(CLI::App& app) {
   o->window.fit.architecture.width = 24;
   CLI::App* sub = app.add_subcommand(
       "sketch", "Interactive window: draw a closed stroke on the camera image and fit it");
-  sub->add_option("--scene", o->scene, "Scene JSON (camera and plane; its pixels are ignored)")
-      ->required();
-  sub->add_option("--image", o->image, "Camera image to draw on (the camera's size)");
-  sub->add_option("--camera", o->camera, "Camera file replacing the scene's intrinsics");
-  sub->add_option("-o,--output", o->output, "Directory for sketch.csv, model.json, overlay.png")
-      ->capture_default_str();
+  Input(sub->add_option("--scene", o->scene, "Scene JSON (camera and plane; its pixels are ignored)")
+            ->required());
+  Input(sub->add_option("--image", o->image, "Camera image to draw on (the camera's size)"));
+  Input(sub->add_option("--camera", o->camera, "Camera file replacing the scene's intrinsics"));
+  OutputDirectory(
+      sub->add_option("-o,--output", o->output, "Directory for sketch.csv, model.json, overlay.png")
+          ->capture_default_str(),
+      {"sketch.csv", "model.json", "overlay.png"});
   sub->add_option("--max-time", o->window.fit.max_time_in_seconds, "Fit time budget, seconds")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   sub->add_option("--solver", o->solver, "Fit solver, one of: " + AvailableSolverNames())
       ->capture_default_str();
   sub->add_option("--blocks", o->window.fit.architecture.blocks, "Coupling blocks")
-      ->check(CLI::Range(1, 256))
+      ->transform(IntegerIn(1, 256))
       ->capture_default_str();
   sub->add_option("--width", o->window.fit.architecture.width, "Hidden units per subnet layer")
-      ->check(CLI::Range(1, 4096))
+      ->transform(IntegerIn(1, 4096))
       ->capture_default_str();
   sub->add_option("--seed", o->window.fit.seed, "Seed of the initial weights")
+      ->transform(AnyInteger<std::uint64_t>())
       ->capture_default_str();
   sub->add_flag("-q,--quiet", o->quiet, "No status lines on stdout");
   return {sub, [o]() {

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cctype>
-#include <fstream>
-#include <sstream>
+#include <filesystem>
 
 #include "sddt/error.hpp"
+#include "sddt/input_file.hpp"
 #include "sddt/silhouette.hpp"
 #include "sddt/sketch.hpp"
 
@@ -27,12 +27,7 @@ bool HasImageExtension(const std::string& path) {
 }
 
 // A scene JSON names a camera and pixels; a sketch JSON has "points".
-bool LooksLikeScene(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return false;
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+bool LooksLikeScene(const std::string& text) {
   const auto first = text.find_first_not_of(" \t\r\n");
   if (first == std::string::npos || text[first] != '{') return false;
   return text.find("\"pixels\"") != std::string::npos &&
@@ -55,8 +50,11 @@ SketchInput LoadSketchInput(const std::string& path, DepthMode depth) {
     }
     return input;
   }
-  if (LooksLikeScene(path)) {
-    const Scene scene = ReadScene(path);
+  // Read once, with the input bound (a FIFO or /dev/stdin can be read only once).
+  const std::string text = ReadInputFile(path, InputFileKind::kSketch);
+  if (LooksLikeScene(text)) {
+    const std::string dir = std::filesystem::path(path).parent_path().string();
+    const Scene scene = ReadSceneText(text, path, dir.empty() ? std::string(".") : dir);
     const Projection projection = ProjectPixels(scene, depth);
     input.points = projection.surface_points;
     input.X_WS = projection.X_WS;
@@ -65,7 +63,7 @@ SketchInput LoadSketchInput(const std::string& path, DepthMode depth) {
                           path + " onto the surface (" + DepthModeName(depth) + " depth)");
     return input;
   }
-  Sketch sketch = ReadSketch(path);
+  Sketch sketch = ReadSketchText(text, path);
   input.points = sketch.points;
   input.kind = "sketch";
   input.notes = sketch.notes;

@@ -24,24 +24,24 @@ Command SetupValidate(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "validate",
       "Check that a sketch (CSV x,y or JSON {\"points\": ...}) is a simple closed curve");
-  sub->add_option("SKETCH", options->sketch,
-                  "Sketch file (CSV or JSON points), scene JSON or silhouette image")
-      ->required();
+  Input(sub->add_option("SKETCH", options->sketch,
+                        "Sketch file (CSV or JSON points), scene JSON or silhouette image")
+            ->required());
   sub->add_flag("--json", options->json, "Print the report as JSON");
   sub->add_option("--max-gap", options->admissibility.max_gap_fraction,
                   "Largest gap between the last and first point closed automatically, as a "
                   "fraction of the perimeter")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 0.999));
+      ->transform(NumberIn(0.0, 0.999));
   sub->add_option("--corner-angle", options->admissibility.corner_angle_deg,
                   "Turning angle (degrees) above which a corner is reported as sharp")
       ->capture_default_str()
-      ->check(CLI::Range(1e-9, 180.0));
+      ->transform(NumberIn(1e-9, 180.0));
   sub->add_option("--neck", options->admissibility.neck_fraction,
                   "Report a narrow neck where the curve comes within this fraction of its size "
                   "of itself")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 0.49));
+      ->transform(NumberIn(0.0, 0.49));
   sub->footer(
       "Exit status: 0 admissible (possibly after the reported clean-up), 3 inadmissible, "
       "1 unreadable file.");

@@ -13,21 +13,29 @@
 namespace sddt {
 namespace {
 
-bool PositiveFinite(double v) { return std::isfinite(v) && v > 0.0; }
+bool InRange(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
+
+std::string RangeError(const char* field, double lo, double hi, double found) {
+  return std::string(field) + " must be a number in [" + ShortestNumber(lo) + ", " +
+         ShortestNumber(hi) + "], found " + ShortestNumber(found);
+}
+
 }  // namespace
 
 bool BaseSystemParams::IsValid(std::string* why) const {
   std::string reason;
-  if (!PositiveFinite(mu)) {
-    reason = "mu must be a positive finite number";
-  } else if (!PositiveFinite(alpha)) {
-    reason = "alpha must be a positive finite number";
-  } else if (!PositiveFinite(radius)) {
-    reason = "radius must be a positive finite number";
-  } else if (!centre.allFinite()) {
-    reason = "centre must be finite";
-  } else if (!PositiveFinite(angular_speed)) {
-    reason = "angular_speed must be a positive finite number";
+  if (!InRange(mu, kMinRate, kMaxRate)) {
+    reason = RangeError("mu", kMinRate, kMaxRate, mu);
+  } else if (!InRange(alpha, kMinRate, kMaxRate)) {
+    reason = RangeError("alpha", kMinRate, kMaxRate, alpha);
+  } else if (!InRange(radius, kMinRadius, kMaxRadius)) {
+    reason = RangeError("radius", kMinRadius, kMaxRadius, radius);
+  } else if (!InRange(centre.x(), -kMaxCentre, kMaxCentre)) {
+    reason = RangeError("centre[0]", -kMaxCentre, kMaxCentre, centre.x());
+  } else if (!InRange(centre.y(), -kMaxCentre, kMaxCentre)) {
+    reason = RangeError("centre[1]", -kMaxCentre, kMaxCentre, centre.y());
+  } else if (!InRange(angular_speed, kMinRate, kMaxRate)) {
+    reason = RangeError("angular_speed", kMinRate, kMaxRate, angular_speed);
   } else if (direction != 1 && direction != -1) {
     reason = "direction must be +1 (counter-clockwise) or -1 (clockwise)";
   }

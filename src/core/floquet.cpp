@@ -77,6 +77,13 @@ FloquetReport ComputeFloquet(const Policy& policy, double tolerance,
   const Eigen::EigenSolver<Eigen::Matrix3d> solver(M, /*computeEigenvectors=*/false);
   if (solver.info() != Eigen::Success) throw Error("Floquet: eigenvalues of M did not converge");
   report.numerical = SortedDescending(solver.eigenvalues().cwiseAbs());
+  // A finite but huge M (a network that stretches the flow by 1e150 over one period) can still
+  // give eigenvalues that overflow; and an inf or NaN is never reported.
+  if (!report.numerical.allFinite() || !std::isfinite(report.closure_error)) {
+    throw Error("Floquet: the multipliers overflow (the monodromy matrix reaches " +
+                ShortestNumber(M.cwiseAbs().maxCoeff()) +
+                " over one period): the learned flow is far from the base system's");
+  }
   const FloquetMultipliers analytic = policy.base().AnalyticMultipliers();
   report.analytic =
       SortedDescending(Eigen::Vector3d(analytic.tangential, analytic.radial, analytic.normal));

@@ -150,29 +150,77 @@ Activation ActivationFromString(const std::string& name) {
   throw InputError("unknown activation '" + name + "': expected 'tanh' or 'silu'");
 }
 
+namespace {
+
+// a * b + c in 64 bits, or false when it overflows.
+bool MultiplyAdd(std::int64_t a, std::int64_t b, std::int64_t c, std::int64_t* out) {
+  std::int64_t product = 0;
+  return !__builtin_mul_overflow(a, b, &product) && !__builtin_add_overflow(product, c, out);
+}
+
+[[noreturn]] void ThrowCountOverflow(const char* what) {
+  throw InputError(std::string("INN architecture: the ") + what +
+                   " count overflows 64 bits (the architecture is not valid)");
+}
+
+}  // namespace
+
+static_assert(InnArchitecture::kMaxParameters <= std::numeric_limits<int>::max(),
+              "parameter offsets and CouplingInn::num_parameters() are int");
+
 bool InnArchitecture::IsValid(std::string* why) const {
   auto fail = [why](const std::string& message) {
     if (why) *why = message;
     return false;
   };
-  if (blocks < 1 || blocks > 256) return fail("blocks must be in [1, 256]");
-  if (width < 1 || width > 4096) return fail("width must be in [1, 4096]");
-  if (depth < 1 || depth > 16) return fail("depth must be in [1, 16]");
-  if (fourier_frequencies < 0 || fourier_frequencies > 64)
-    return fail("fourier_frequencies must be in [0, 64]");
-  if (!(clamp > 0.0) || !std::isfinite(clamp) || clamp > 20.0)
+  auto range = [](const char* field, int lo, int hi) {
+    return std::string(field) + " must be an integer in [" + std::to_string(lo) + ", " +
+           std::to_string(hi) + "]";
+  };
+  if (blocks < 1 || blocks > kMaxBlocks) return fail(range("blocks", 1, kMaxBlocks));
+  if (width < 1 || width > kMaxWidth) return fail(range("width", 1, kMaxWidth));
+  if (depth < 1 || depth > kMaxDepth) return fail(range("depth", 1, kMaxDepth));
+  if (fourier_frequencies < 0 || fourier_frequencies > kMaxFourierFrequencies)
+    return fail(range("fourier_frequencies", 0, kMaxFourierFrequencies));
+  if (!(clamp > 0.0) || !std::isfinite(clamp) || clamp > kMaxClamp)
     return fail("clamp must be a finite number in (0, 20]");
+  // In range, every count is far below 2^63 (at most ~1.3e11), so NumParameters() is exact.
+  const std::int64_t count = NumParameters();
+  if (count > kMaxParameters) {
+    return fail("the architecture has " + std::to_string(count) + " parameters (" +
+                std::to_string(2 * blocks) + " subnets of " +
+                std::to_string(NumSubnetParameters()) + "); at most " +
+                std::to_string(kMaxParameters) +
+                " are allowed (64 MiB of weights): use fewer blocks, a smaller width or depth");
+  }
   return true;
 }
 
-int InnArchitecture::NumSubnetParameters() const {
-  int count = NumFeatures() * width + width;       // first hidden layer
-  count += (depth - 1) * (width * width + width);  // further hidden layers
-  count += 2 * width + 2;                          // output: raw log-scale and shift
+std::int64_t InnArchitecture::NumSubnetParameters() const {
+  const std::int64_t w = width;
+  std::int64_t first = 0, hidden = 0, further = 0, output = 0, count = 0;
+  const std::int64_t features = 1 + 2 * std::int64_t{fourier_frequencies};
+  if (!MultiplyAdd(features, w, w, &first) ||                          // first hidden layer
+      !MultiplyAdd(w, w, w, &hidden) ||                                // a further hidden layer
+      !MultiplyAdd(std::int64_t{depth} - 1, hidden, first, &further) ||  // depth - 1 of them
+      !MultiplyAdd(2, w, 2, &output) ||  // output layer: raw log-scale and shift
+      __builtin_add_overflow(further, output, &count)) {
+    ThrowCountOverflow("subnet parameter");
+  }
+  return count;
+}
+
+std::int64_t InnArchitecture::NumParameters() const {
+  std::int64_t count = 0;
+  if (!MultiplyAdd(2 * std::int64_t{blocks}, NumSubnetParameters(), 0, &count))
+    ThrowCountOverflow("parameter");
   return count;
 }
 
 std::string InnArchitecture::Describe() const {
+  // An invalid architecture may have counts that overflow or a depth of billions of layers.
+  std::string why;
+  if (!IsValid(&why)) return "invalid architecture: " + why;
   std::ostringstream out;
   out << blocks << " blocks x 2 couplings, subnets " << NumFeatures();
   for (int l = 0; l < depth; ++l) out << "-" << width;
@@ -220,7 +268,7 @@ void CouplingInn::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& parame
 
 void CouplingInn::Initialise(std::uint64_t seed, double output_scale) {
   NormalDraws draws(seed);
-  const int per_subnet = architecture_.NumSubnetParameters();
+  const std::int64_t per_subnet = architecture_.NumSubnetParameters();
   for (int q = 0; q < 2 * architecture_.blocks; ++q) {
     double* base = parameters_.data() + static_cast<std::ptrdiff_t>(q) * per_subnet;
     for (std::size_t l = 0; l < layers_.size(); ++l) {
@@ -449,7 +497,7 @@ void CouplingInn::BackwardChunk(const InnTape::Chunk& tape, Eigen::Ref<Eigen::Ma
                                 Eigen::VectorXd* grad_theta, Eigen::MatrixXd* per_point) const {
   const InnArchitecture& a = architecture_;
   const Eigen::Index m = G.cols(), row0 = tape.first;
-  const int per_subnet = a.NumSubnetParameters();
+  const std::int64_t per_subnet = a.NumSubnetParameters();
   Eigen::MatrixXd delta, delta_prev;
   for (int b = a.blocks - 1; b >= 0; --b) {
     G = rotations_[b].transpose() * G;
@@ -716,6 +764,39 @@ void CouplingInn::InverseWithJacobian(const Eigen::Vector2d& x, Eigen::Vector2d*
   if (J_y_x) *J_y_x = N;
 }
 
+ImageCheck CheckImages(const CouplingInn& inn, const Eigen::Ref<const Eigen::Matrix2Xd>& y,
+                       const Eigen::Ref<const Eigen::Matrix2Xd>& x) {
+  ImageCheck check;
+  auto point = [](const Eigen::Vector2d& p) {
+    return "(" + ShortestNumber(p.x()) + ", " + ShortestNumber(p.y()) + ")";
+  };
+  for (Eigen::Index k = 0; k < x.cols() && check.ok(); ++k) {
+    if (!x.col(k).allFinite()) {
+      check = {k, "F" + point(y.col(k)) + " is not finite"};
+    } else if (!(x.col(k).norm() <= kMaxImageMagnitude)) {
+      check = {k, "F" + point(y.col(k)) + " = " + point(x.col(k)) + " is farther than " +
+                      ShortestNumber(kMaxImageMagnitude) + " from the origin"};
+    }
+  }
+  // In chunks, so that a long cycle does not need a second copy of itself.
+  for (Eigen::Index first = 0; first < x.cols() && check.ok(); first += kChunkColumns) {
+    const Eigen::Index count = std::min(kChunkColumns, x.cols() - first);
+    const Eigen::Matrix2Xd back = inn.Inverse(x.middleCols(first, count));
+    for (Eigen::Index c = 0; c < count; ++c) {
+      const Eigen::Index k = first + c;
+      const double scale = std::max({1.0, x.col(k).norm(), y.col(k).norm()});
+      const double error = (back.col(c) - y.col(k)).norm();
+      if (!(error <= 1e-6 * scale)) {
+        check = {k, "F^-1(F" + point(y.col(k)) + ") = " + point(back.col(c)) + " is " +
+                        ShortestNumber(error) +
+                        " away: F is not invertible in double precision there"};
+        break;
+      }
+    }
+  }
+  return check;
+}
+
 Eigen::Matrix2Xd SampleImageOfCircle(const CouplingInn& inn, const Eigen::Vector2d& centre,
                                      double radius, double tolerance, int initial,
                                      int max_points, std::vector<double>* phases_out) {
@@ -733,6 +814,16 @@ Eigen::Matrix2Xd SampleImageOfCircle(const CouplingInn& inn, const Eigen::Vector
   std::vector<double> phases(static_cast<std::size_t>(initial));
   for (int k = 0; k < initial; ++k) phases[static_cast<std::size_t>(k)] = 2.0 * kPi * k / initial;
   Eigen::Matrix2Xd points = inn.Forward(circle(phases));
+  // Checked before refining too: a network that overflows would otherwise be bisected everywhere,
+  // up to max_points, before it is refused.
+  auto check = [&](const Eigen::Matrix2Xd& images) {
+    if (const ImageCheck c = CheckImages(inn, circle(phases), images); !c.ok()) {
+      throw Error("the image of the circle is unusable at phase " +
+                  ShortestNumber(phases[static_cast<std::size_t>(c.column)]) + ": " + c.reason +
+                  " (the network's weights are too large for double precision)");
+    }
+  };
+  check(points);
   for (int round = 0; round < 16; ++round) {
     const std::size_t n = phases.size();
     std::vector<double> middles(n);
@@ -768,6 +859,7 @@ Eigen::Matrix2Xd SampleImageOfCircle(const CouplingInn& inn, const Eigen::Vector
     phases = std::move(refined);
     points = std::move(next_points);
   }
+  check(points);
   if (phases_out) *phases_out = std::move(phases);
   return points;
 }

@@ -1,8 +1,10 @@
 // Model construction, validation and the versioned JSON model file (nlohmann-json). Every field
 // is checked on load and a bad one is reported as "<file>: field 'base.mu': expected ...".
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <limits>
 
 #include <Eigen/LU>
 #include <nlohmann/json.hpp>
@@ -10,6 +12,7 @@
 #include "sddt/atomic_file.hpp"
 #include "sddt/error.hpp"
 #include "sddt/model.hpp"
+#include "sddt/policy.hpp"
 
 namespace sddt {
 namespace {
@@ -64,42 +67,61 @@ class Reader {
     return value;
   }
 
-  double Number(const Json& value, const std::string& field, bool positive) const {
-    const char* expected = positive ? "expected a positive number" : "expected a finite number";
-    if (!value.is_number()) Fail(field, std::string(expected) + ", found " + TypeOf(value));
+  // A finite number in [lo, hi] (in (lo, hi] when lo_open).
+  double Number(const Json& value, const std::string& field, double lo, double hi,
+                bool lo_open = false) const {
+    const std::string expected = "expected a number in " + std::string(lo_open ? "(" : "[") +
+                                 ShortestNumber(lo) + ", " + ShortestNumber(hi) + "]";
+    if (!value.is_number()) Fail(field, expected + ", found " + TypeOf(value));
     const double v = value.get<double>();
-    if (!std::isfinite(v) || (positive && !(v > 0.0))) {
-      Fail(field, std::string(expected) + ", found " + value.dump());
+    if (!std::isfinite(v) || v < lo || v > hi || (lo_open && v == lo)) {
+      Fail(field, expected + ", found " + value.dump());
     }
     return v;
   }
-  double Number(const Json& object, const std::string& prefix, const std::string& key,
-                bool positive) const {
-    const char* expected = positive ? "a positive number" : "a finite number";
-    return Number(Get(object, prefix, key, expected), Join(prefix, key), positive);
+  double Number(const Json& object, const std::string& prefix, const std::string& key, double lo,
+                double hi, bool lo_open = false) const {
+    return Number(Get(object, prefix, key, "a number"), Join(prefix, key), lo, hi, lo_open);
+  }
+  double Finite(const Json& value, const std::string& field) const {
+    const double max = std::numeric_limits<double>::max();
+    return Number(value, field, -max, max);
   }
 
-  long long Integer(const Json& object, const std::string& prefix, const std::string& key,
-                    long long min_value, const std::string& expected) const {
-    const Json& value = Get(object, prefix, key, expected);
-    const std::string field = Join(prefix, key);
-    if (!value.is_number_integer())
-      Fail(field, "expected " + expected + ", found " + Describe(value));
-    const long long v = value.get<long long>();
-    if (v < min_value || v > 1000000000LL)
-      Fail(field, "expected " + expected + ", found " + value.dump());
+  // An integer in [lo, hi]. nlohmann keeps a non-negative integer as unsigned (so 2^64 - 1 is not
+  // -1): it is compared as unsigned before any conversion.
+  long long Integer(const Json& value, const std::string& field, long long lo,
+                    long long hi) const {
+    const std::string expected =
+        "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    if (!value.is_number_integer()) Fail(field, expected + ", found " + Describe(value));
+    if (value.is_number_unsigned()) {
+      const std::uint64_t u = value.get<std::uint64_t>();
+      if (hi < 0 || u > static_cast<std::uint64_t>(hi) ||
+          (lo > 0 && u < static_cast<std::uint64_t>(lo))) {
+        Fail(field, expected + ", found " + value.dump());
+      }
+      return static_cast<long long>(u);
+    }
+    const std::int64_t v = value.get<std::int64_t>();
+    if (v < lo || v > hi) Fail(field, expected + ", found " + value.dump());
     return v;
   }
+  long long Integer(const Json& object, const std::string& prefix, const std::string& key,
+                    long long lo, long long hi) const {
+    return Integer(Get(object, prefix, key, "an integer"), Join(prefix, key), lo, hi);
+  }
 
-  Eigen::Vector2d Vector2(const Json& object, const std::string& prefix,
-                          const std::string& key) const {
+  // Two numbers, each in [-max_abs, max_abs].
+  Eigen::Vector2d Vector2(const Json& object, const std::string& prefix, const std::string& key,
+                          double max_abs) const {
     const Json& value = Get(object, prefix, key, "an array of 2 numbers");
     const std::string field = Join(prefix, key);
     if (!value.is_array() || value.size() != 2) {
       Fail(field, "expected an array of 2 numbers, found " + Describe(value));
     }
-    return Eigen::Vector2d(Number(value[0], field + "[0]", false),
-                           Number(value[1], field + "[1]", false));
+    return Eigen::Vector2d(Number(value[0], field + "[0]", -max_abs, max_abs),
+                           Number(value[1], field + "[1]", -max_abs, max_abs));
   }
 
   static std::string TypeOf(const Json& value) {
@@ -120,12 +142,13 @@ InnArchitecture ReadArchitecture(const Reader& reader, const Json& root) {
   const std::string p = "architecture";
   const Json& a = reader.Object(root, "", p);
   InnArchitecture arch;
-  arch.blocks = static_cast<int>(reader.Integer(a, p, "blocks", 1, "a positive integer"));
-  arch.width = static_cast<int>(reader.Integer(a, p, "width", 1, "a positive integer"));
-  arch.depth = static_cast<int>(reader.Integer(a, p, "depth", 1, "a positive integer"));
-  arch.fourier_frequencies =
-      static_cast<int>(reader.Integer(a, p, "fourier_frequencies", 0, "a non-negative integer"));
-  arch.clamp = reader.Number(a, p, "clamp", true);
+  // Each in the range InnArchitecture::IsValid accepts, so the casts to int are exact.
+  arch.blocks = static_cast<int>(reader.Integer(a, p, "blocks", 1, InnArchitecture::kMaxBlocks));
+  arch.width = static_cast<int>(reader.Integer(a, p, "width", 1, InnArchitecture::kMaxWidth));
+  arch.depth = static_cast<int>(reader.Integer(a, p, "depth", 1, InnArchitecture::kMaxDepth));
+  arch.fourier_frequencies = static_cast<int>(reader.Integer(
+      a, p, "fourier_frequencies", 0, InnArchitecture::kMaxFourierFrequencies));
+  arch.clamp = reader.Number(a, p, "clamp", 0.0, InnArchitecture::kMaxClamp, /*lo_open=*/true);
   const Json& activation = reader.Get(a, p, "activation", "\"tanh\" or \"silu\"");
   if (!activation.is_string()) {
     reader.Fail("architecture.activation",
@@ -137,6 +160,7 @@ InnArchitecture ReadArchitecture(const Reader& reader, const Json& root) {
     reader.Fail("architecture.activation",
                 "expected \"tanh\" or \"silu\", found " + activation.dump());
   }
+  // What is left: the parameter count (64-bit, bounded by InnArchitecture::kMaxParameters).
   std::string why;
   if (!arch.IsValid(&why)) reader.Fail(p, why);
   return arch;
@@ -148,7 +172,7 @@ Eigen::VectorXd ReadParameters(const Reader& reader, const Json& root,
   if (!value.is_array()) {
     reader.Fail("parameters", "expected an array of numbers, found " + Reader::TypeOf(value));
   }
-  const std::size_t expected = static_cast<std::size_t>(arch.NumParameters());
+  const auto expected = static_cast<std::size_t>(arch.NumParameters());  // <= kMaxParameters
   if (value.size() != expected) {
     reader.Fail("parameters", "expected " + std::to_string(expected) +
                                   " numbers for the architecture (" + arch.Describe() +
@@ -157,26 +181,32 @@ Eigen::VectorXd ReadParameters(const Reader& reader, const Json& root,
   Eigen::VectorXd parameters(static_cast<Eigen::Index>(expected));
   for (std::size_t i = 0; i < expected; ++i) {
     parameters[static_cast<Eigen::Index>(i)] =
-        reader.Number(value[i], "parameters[" + std::to_string(i) + "]", false);
+        reader.Finite(value[i], "parameters[" + std::to_string(i) + "]");
   }
   return parameters;
 }
 
 BaseSystemParams ReadBase(const Reader& reader, const Json& root) {
+  using Limits = BaseSystemParams;
   const std::string p = "base";
   const Json& b = reader.Object(root, "", p);
   BaseSystemParams base;
-  base.mu = reader.Number(b, p, "mu", true);
-  base.alpha = reader.Number(b, p, "alpha", true);
-  base.radius = reader.Number(b, p, "radius", true);
-  base.centre = reader.Vector2(b, p, "centre");
-  base.angular_speed = reader.Number(b, p, "angular_speed", true);
+  base.mu = reader.Number(b, p, "mu", Limits::kMinRate, Limits::kMaxRate);
+  base.alpha = reader.Number(b, p, "alpha", Limits::kMinRate, Limits::kMaxRate);
+  base.radius = reader.Number(b, p, "radius", Limits::kMinRadius, Limits::kMaxRadius);
+  base.centre = reader.Vector2(b, p, "centre", Limits::kMaxCentre);
+  base.angular_speed =
+      reader.Number(b, p, "angular_speed", Limits::kMinRate, Limits::kMaxRate);
+  // Compared without a conversion: 2^64 - 1 read as a signed number would be -1.
   const Json& direction = reader.Get(b, p, "direction", "+1 or -1");
-  if (!direction.is_number_integer() ||
-      (direction.get<long long>() != 1 && direction.get<long long>() != -1)) {
+  const bool plus = direction.is_number_unsigned() ? direction.get<std::uint64_t>() == 1
+                    : direction.is_number_integer() && direction.get<std::int64_t>() == 1;
+  const bool minus = direction.is_number_integer() && !direction.is_number_unsigned() &&
+                     direction.get<std::int64_t>() == -1;
+  if (!plus && !minus) {
     reader.Fail("base.direction", "expected +1 or -1, found " + Reader::Describe(direction));
   }
-  base.direction = static_cast<int>(direction.get<long long>());
+  base.direction = plus ? 1 : -1;
   return base;
 }
 
@@ -184,8 +214,8 @@ Normalisation ReadNormalisation(const Reader& reader, const Json& root) {
   const std::string p = "normalisation";
   const Json& n = reader.Object(root, "", p);
   Normalisation normalisation;
-  normalisation.centre = reader.Vector2(n, p, "centre");
-  normalisation.scale = reader.Number(n, p, "scale", true);
+  normalisation.centre = reader.Vector2(n, p, "centre", Model::kMaxCoordinate);
+  normalisation.scale = reader.Number(n, p, "scale", Model::kMinScale, Model::kMaxScale);
   return normalisation;
 }
 
@@ -204,8 +234,13 @@ Eigen::Isometry3d ReadTransform(const Reader& reader, const Json& root) {
       reader.Fail(row_field, "expected an array of 4 numbers, found " + Reader::Describe(row));
     }
     for (int c = 0; c < 4; ++c) {
-      T(r, c) = reader.Number(row[static_cast<std::size_t>(c)],
-                              row_field + "[" + std::to_string(c) + "]", false);
+      const Json& entry = row[static_cast<std::size_t>(c)];
+      const std::string entry_field = row_field + "[" + std::to_string(c) + "]";
+      // The translation (column 3 of rows 0-2) is a position in sketch units; the rest is checked
+      // as a rotation below.
+      T(r, c) = c == 3 && r < 3
+                    ? reader.Number(entry, entry_field, -Model::kMaxCoordinate, Model::kMaxCoordinate)
+                    : reader.Finite(entry, entry_field);
     }
   }
   std::string why;
@@ -219,11 +254,16 @@ Eigen::Isometry3d ReadTransform(const Reader& reader, const Json& root) {
 
 Model Model::Identity(double radius, const Eigen::Vector2d& centre,
                       const InnArchitecture& architecture) {
-  if (!std::isfinite(radius) || !(radius > 0.0)) {
-    throw InputError("Model::Identity: radius must be a positive number, got " +
-                     std::to_string(radius));
+  // The radius becomes the normalisation's scale and the centre its centre.
+  if (!(radius >= kMinScale && radius <= kMaxScale)) {
+    throw InputError("Model::Identity: radius must be a number in [" + ShortestNumber(kMinScale) +
+                     ", " + ShortestNumber(kMaxScale) + "], got " + ShortestNumber(radius));
   }
-  if (!centre.allFinite()) throw InputError("Model::Identity: centre must be finite");
+  if (!(centre.array().abs() <= kMaxCoordinate).all()) {
+    throw InputError("Model::Identity: each coordinate of the centre must be a number in [-" +
+                     ShortestNumber(kMaxCoordinate) + ", " + ShortestNumber(kMaxCoordinate) +
+                     "]");
+  }
   std::string why;
   if (!architecture.IsValid(&why)) throw InputError("Model::Identity: architecture: " + why);
   Model model;
@@ -247,12 +287,17 @@ bool Model::IsValid(std::string* why) const {
     reason = "parameters: not all finite";
   } else if (!base.IsValid(&sub)) {
     reason = "base: " + sub;
-  } else if (!normalisation.centre.allFinite()) {
-    reason = "normalisation.centre: not finite";
-  } else if (!std::isfinite(normalisation.scale) || !(normalisation.scale > 0.0)) {
-    reason = "normalisation.scale: must be a positive number";
+  } else if (!(normalisation.centre.array().abs() <= kMaxCoordinate).all()) {
+    reason = "normalisation.centre: each coordinate must be a number in [-" +
+             ShortestNumber(kMaxCoordinate) + ", " + ShortestNumber(kMaxCoordinate) + "]";
+  } else if (!(normalisation.scale >= kMinScale && normalisation.scale <= kMaxScale)) {
+    reason = "normalisation.scale: must be a number in [" + ShortestNumber(kMinScale) + ", " +
+             ShortestNumber(kMaxScale) + "], found " + ShortestNumber(normalisation.scale);
   } else if (!IsRigid(X_WS.matrix(), &sub)) {
     reason = "T_world_surface: not a rigid transform: its " + sub;
+  } else if (!(X_WS.translation().array().abs() <= kMaxCoordinate).all()) {
+    reason = "T_world_surface: each translation entry must be a number in [-" +
+             ShortestNumber(kMaxCoordinate) + ", " + ShortestNumber(kMaxCoordinate) + "]";
   } else if (!provenance_json.empty()) {
     const Json provenance = Json::parse(provenance_json, nullptr, /*allow_exceptions=*/false);
     if (!provenance.is_object()) reason = "provenance: not the text of a JSON object";
@@ -309,6 +354,9 @@ Model ModelFromJsonString(const std::string& text, const std::string& source_nam
     root = Json::parse(text);
   } catch (const Json::parse_error& e) {
     throw InputError(source_name + ": not valid JSON: " + e.what());
+  } catch (const Json::exception& e) {
+    // The parser also throws out_of_range, e.g. for a number beyond the range of a double.
+    throw InputError(source_name + ": not valid JSON: " + e.what());
   }
   if (!root.is_object()) {
     throw InputError(source_name + ": expected a JSON object at the top level, found " +
@@ -323,7 +371,9 @@ Model ModelFromJsonString(const std::string& text, const std::string& source_nam
     reader.Fail("version", "expected the integer " + std::to_string(Model::kFormatVersion) +
                                ", found " + Reader::Describe(version));
   }
-  if (version.get<long long>() != Model::kFormatVersion) {
+  // Unsigned first: a huge unsigned version must not wrap onto a known one.
+  if (!version.is_number_unsigned() ||
+      version.get<std::uint64_t>() != static_cast<std::uint64_t>(Model::kFormatVersion)) {
     reader.Fail("version", "this file has format version " + version.dump() +
                                "; this sddt reads version " +
                                std::to_string(Model::kFormatVersion));
@@ -342,6 +392,13 @@ Model ModelFromJsonString(const std::string& text, const std::string& source_nam
   }
   std::string why;
   if (!model.IsValid(&why)) throw InputError(source_name + ": " + why);
+  // A well-formed file can still hold a network that overflows (finite but huge weights, or
+  // scales that underflow): refused here, naming the file, instead of by every command later.
+  try {
+    const Policy policy(model);
+  } catch (const Error& e) {
+    reader.Fail("parameters", e.what());
+  }
   return model;
 }
 
@@ -350,12 +407,32 @@ void SaveModel(const Model& model, const std::string& path) {
 }
 
 Model LoadModel(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  const fs::file_status status = fs::status(path, error);
+  if (fs::is_directory(status)) throw InputError(path + ": is a directory, not a model file");
+  const std::string limit = std::to_string(Model::kMaxFileBytes >> 20) + " MiB";
+  if (fs::is_regular_file(status)) {
+    const std::uintmax_t size = fs::file_size(path, error);
+    if (!error && size > Model::kMaxFileBytes) {
+      throw InputError(path + ": the model file has " + std::to_string(size) +
+                       " bytes; at most " + limit + " are read");
+    }
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open the model file");
-  std::ostringstream text;
-  text << in.rdbuf();
+  // Bounded also for what has no size (a FIFO, a character device): one byte past the limit is
+  // enough to refuse.
+  std::string text;
+  char buffer[1 << 16];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    text.append(buffer, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > Model::kMaxFileBytes) {
+      throw InputError(path + ": the model file is larger than " + limit + "; it is not read");
+    }
+  }
   if (in.bad()) throw InputError(path + ": read failed");
-  return ModelFromJsonString(text.str(), path);
+  return ModelFromJsonString(text, path);
 }
 
 }  // namespace sddt

@@ -2,6 +2,8 @@
 // u = (p - centre) / scale; a velocity in sketch units per time is scale times the normalised one.
 #include "sddt/policy.hpp"
 
+#include <sstream>
+
 #include "sddt/error.hpp"
 
 namespace sddt {
@@ -18,6 +20,9 @@ const Model& Validated(const Model& model) {
 Policy::Policy(const Model& model)
     : model_(Validated(model)), inn_(model.architecture), base_(model.base) {
   inn_.set_parameters(model_.parameters);
+  // Every use of a policy starts from its cycle: a network that overflows on it (finite but huge
+  // weights) is refused here, once, rather than giving inf, NaN or a cycle of identical points.
+  LimitCycle(kCheckedCycleSamples);
 }
 
 PolicyWorkspace Policy::MakeWorkspace() const { return PolicyWorkspace{inn_.MakeWorkspace()}; }
@@ -83,11 +88,27 @@ Eigen::Matrix3Xd Policy::Velocity(const Eigen::Ref<const Eigen::Matrix3Xd>& p_S)
   }
   // The scale cancels in the normal direction: y' = -alpha y in any units.
   v.row(1) = -base_.params().alpha * p_S.row(1);
+  for (Eigen::Index k = 0; k < m; ++k) {
+    if (!v.col(k).allFinite()) {
+      std::ostringstream message;
+      message << "the policy's velocity at (" << p_S(0, k) << ", " << p_S(1, k) << ", "
+              << p_S(2, k) << ") is not finite (the model's weights overflow there)";
+      throw Error(message.str());
+    }
+  }
   return v;
 }
 
 Eigen::Matrix2Xd Policy::LimitCycle(int n) const {
-  const Eigen::Matrix2Xd u = inn_.Forward(base_.SampleCycle(n));
+  const Eigen::Matrix2Xd y = base_.SampleCycle(n);
+  const Eigen::Matrix2Xd u = inn_.Forward(y);
+  if (const ImageCheck check = CheckImages(inn_, y, u); !check.ok()) {
+    std::ostringstream message;
+    message << "the model's learned cycle is unusable at sample " << check.column << " of " << n
+            << ": " << check.reason
+            << " (the model's weights are too large for double precision)";
+    throw Error(message.str());
+  }
   const Normalisation& norm = model_.normalisation;
   return (norm.scale * u).colwise() + norm.centre;
 }

@@ -26,10 +26,17 @@ std::vector<double> TimeGrid(double duration, double dt) {
   return times;
 }
 
-[[noreturn]] void ThrowNonFinite(Eigen::Index trajectory, double t) {
+// The advice fits the method that failed: RK4's fixed step can be too coarse, dopri5 already
+// adapts its step, so there the field itself diverges from that start.
+[[noreturn]] void ThrowNonFinite(Eigen::Index trajectory, double t, RolloutOptions::Method method) {
   std::ostringstream message;
-  message << "rollout: trajectory " << trajectory << " became non-finite at t = " << t
-          << " (the state diverged; try a smaller --dt or --method dopri5)";
+  message << "rollout: trajectory " << trajectory << " became non-finite at t = " << t;
+  if (method == RolloutOptions::Method::kRk4) {
+    message << " (the state diverged; try a smaller --dt or --method dopri5)";
+  } else {
+    message << " (the state diverged although dopri5 adapts its step: the vector field grows "
+               "without bound from this start; start nearer the cycle or shorten --duration)";
+  }
   throw Error(message.str());
 }
 
@@ -55,11 +62,11 @@ std::vector<Trajectory> RolloutImpl(const VectorField& field, const Eigen::Matri
     trajectory.t = Eigen::Map<const Eigen::VectorXd>(times.data(), num_samples);
     trajectory.x.resize(3, num_samples);
     State x = {starts(0, j), starts(1, j), starts(2, j)};
-    if (!Finite(x)) ThrowNonFinite(j, 0.0);
+    if (!Finite(x)) ThrowNonFinite(j, 0.0, options.method);
     Eigen::Index k = 0;
     double last_time = 0.0;
     const auto observe = [&](const State& s, double t) {
-      if (!Finite(s)) ThrowNonFinite(j, t);
+      if (!Finite(s)) ThrowNonFinite(j, t, options.method);
       last_time = t;
       if (k < num_samples) trajectory.x.col(k++) = Eigen::Vector3d(s[0], s[1], s[2]);
     };
@@ -144,7 +151,19 @@ std::vector<Trajectory> Rollout(const Policy& policy, const Eigen::Matrix3Xd& st
   const Eigen::Isometry3d& X_WS = policy.model().X_WS;
   const Eigen::Matrix3Xd starts_S = X_WS.inverse() * starts;
   std::vector<Trajectory> trajectories = RolloutImpl(field, starts_S, options);
-  for (Trajectory& trajectory : trajectories) trajectory.x = X_WS * trajectory.x;
+  for (std::size_t j = 0; j < trajectories.size(); ++j) {
+    Trajectory& trajectory = trajectories[j];
+    trajectory.x = X_WS * trajectory.x;
+    // Finite in S can still overflow in W (a rotation adds coordinates of up to DBL_MAX).
+    for (Eigen::Index k = 0; k < trajectory.x.cols(); ++k) {
+      if (!trajectory.x.col(k).allFinite()) {
+        std::ostringstream message;
+        message << "rollout: trajectory " << j << " is not finite in world coordinates at t = "
+                << trajectory.t[k] << " (the state overflows)";
+        throw Error(message.str());
+      }
+    }
+  }
   return trajectories;
 }
 

@@ -63,13 +63,16 @@ inline void FuzzCamera(const std::uint8_t* data, std::size_t size) {
 }
 
 #ifdef SDDT_FUZZ_HAVE_SKETCH
-// Sketch CSV (first byte even) or JSON (odd).
+// Sketch CSV (first byte even) or JSON (odd); a first byte of 3 mod 4 sniffs the format as
+// ReadSketch and the command line do (ReadSketchText).
 inline void FuzzSketch(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return;
-  std::istringstream in(std::string(reinterpret_cast<const char*>(data) + 1, size - 1));
+  const std::string text(reinterpret_cast<const char*>(data) + 1, size - 1);
+  std::istringstream in(text);
   try {
-    const Sketch sketch =
-        data[0] % 2 == 0 ? ReadSketchCsv(in, "fuzz.csv") : ReadSketchJson(in, "fuzz.json");
+    const Sketch sketch = data[0] % 4 == 3    ? ReadSketchText(text, "fuzz")
+                          : data[0] % 2 == 0 ? ReadSketchCsv(in, "fuzz.csv")
+                                             : ReadSketchJson(in, "fuzz.json");
     Check(sketch.points.cols() > 0 && sketch.points.allFinite());
   } catch (const Error&) {
   }

@@ -10,6 +10,13 @@
 namespace sddt {
 
 struct BaseSystemParams {
+  // Ranges IsValid() enforces. The base system lives in normalised coordinates, where the sketch
+  // has mean radius 1 (a fit uses R = 1 about 0, rates 1): far outside these ranges the flow is too
+  // stiff or too slow to integrate, or the cycle's image leaves the INN's range.
+  static constexpr double kMinRate = 1e-3, kMaxRate = 1e3;  // mu, alpha, angular_speed
+  static constexpr double kMinRadius = 1e-3, kMaxRadius = 1e3;
+  static constexpr double kMaxCentre = 1e3;  // |centre.x|, |centre.y|
+
   double mu = 1.0;             // radial convergence rate (> 0)
   double alpha = 1.0;          // convergence rate towards the surface (> 0)
   double radius = 1.0;         // R (> 0)

@@ -1,6 +1,7 @@
 #pragma once
 // Error types shared by the library and the command line. The CLI maps them onto exit codes:
 // InadmissibleSketch -> 3, every other sddt::Error -> 1 (usage errors are CLI11's, exit 2).
+#include <charconv>
 #include <stdexcept>
 #include <string>
 
@@ -24,5 +25,12 @@ class InadmissibleSketch : public InputError {
  public:
   using InputError::InputError;
 };
+
+// The shortest text that reads back as the same double ("1e+308", not 309 digits), for messages.
+inline std::string ShortestNumber(double value) {
+  char text[32];
+  const auto result = std::to_chars(text, text + sizeof text, value);
+  return std::string(text, result.ptr);
+}
 
 }  // namespace sddt

@@ -28,6 +28,16 @@ const char* ToString(Activation activation);
 Activation ActivationFromString(const std::string& name);
 
 struct InnArchitecture {
+  // Limits IsValid() enforces, so that every size below is exact in 64 bits and a network (and
+  // its file) stays within memory: kMaxParameters doubles are 64 MiB, and their model file is
+  // within the reader's 256 MiB bound (sddt/model.hpp).
+  static constexpr int kMaxBlocks = 256;
+  static constexpr int kMaxWidth = 4096;
+  static constexpr int kMaxDepth = 16;
+  static constexpr int kMaxFourierFrequencies = 64;
+  static constexpr double kMaxClamp = 20.0;
+  static constexpr std::int64_t kMaxParameters = std::int64_t{1} << 23;  // 8388608
+
   int blocks = 8;  // coupling blocks, each updating both coordinates
   int width = 32;  // hidden units per subnet layer
   int depth = 2;   // hidden layers per subnet (>= 1)
@@ -37,10 +47,14 @@ struct InnArchitecture {
   double clamp = 2.0;  // soft clamp of the log-scale
   Activation activation = Activation::kTanh;
 
+  // Every field in its range and at most kMaxParameters parameters; `why` names the field (or
+  // the count) and the limit.
   bool IsValid(std::string* why) const;
   int NumFeatures() const { return 1 + 2 * fourier_frequencies; }
-  int NumSubnetParameters() const;
-  int NumParameters() const { return 2 * blocks * NumSubnetParameters(); }
+  // Counts in 64-bit arithmetic; they throw sddt::InputError when a count does not fit in 64
+  // bits (only possible for an architecture that is not IsValid()).
+  std::int64_t NumSubnetParameters() const;
+  std::int64_t NumParameters() const;
   // e.g. "8 blocks x 2 couplings, subnets 17-32-32-2 tanh, clamp 2, 12345 parameters"
   std::string Describe() const;
 };
@@ -95,6 +109,7 @@ class CouplingInn {
                        std::uint64_t seed = 0);
 
   const InnArchitecture& architecture() const { return architecture_; }
+  // At most InnArchitecture::kMaxParameters, so it fits in an int.
   int num_parameters() const { return static_cast<int>(parameters_.size()); }
   const Eigen::VectorXd& parameters() const { return parameters_; }
   // Throws sddt::InputError when the size differs from num_parameters().
@@ -170,12 +185,29 @@ class CouplingInn {
   std::vector<Eigen::Matrix2d> rotations_;  // one per block
 };
 
+// Where images F(y) may lie: the INN works in normalised coordinates, where the sketch has mean
+// radius 1, so an image farther than this from the origin is an overflowing network, not a shape.
+constexpr double kMaxImageMagnitude = 1e6;
+
+// Whether images x = F(y) (columns of x; y the points they are the images of) may leave the
+// library: every x finite and within kMaxImageMagnitude of the origin, and F^-1(x) back within
+// 1e-6 max(1, |x|, |y|) of y. The last fails when F has lost its invertibility to rounding (huge
+// shifts or vanishing scales), e.g. when every point of a cycle lands on the same x.
+struct ImageCheck {
+  Eigen::Index column = -1;  // the first failing column, -1 when all pass
+  std::string reason;        // what failed there
+  bool ok() const { return column < 0; }
+};
+ImageCheck CheckImages(const CouplingInn& inn, const Eigen::Ref<const Eigen::Matrix2Xd>& y,
+                       const Eigen::Ref<const Eigen::Matrix2Xd>& x);
+
 // The image F(C) of the circle C (centre, radius) as a closed polyline that stays within
 // `tolerance` of the curve: `initial` equal phases, then every chord whose midpoint's image lies
 // farther than the tolerance from the chord's midpoint is bisected, for up to 16 rounds and
 // max_points points (a round that would pass it is not done). Equal phases alone miss the short,
 // sharp excursions a fitted F can put between samples (and so under-estimate a Hausdorff distance).
 // `phases`, when given, receives each point's phase on the circle (increasing, in [0, 2 pi)).
+// Throws sddt::Error, naming the phase, when the polyline fails CheckImages.
 Eigen::Matrix2Xd SampleImageOfCircle(const CouplingInn& inn, const Eigen::Vector2d& centre,
                                      double radius, double tolerance, int initial = 4096,
                                      int max_points = 1 << 20,

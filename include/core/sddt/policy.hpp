@@ -19,7 +19,10 @@ struct PolicyWorkspace {
 
 class Policy {
  public:
-  explicit Policy(const Model& model);  // throws sddt::InputError for an invalid model
+  // Throws sddt::InputError for an invalid model, and sddt::Error when its learned cycle
+  // (kCheckedCycleSamples samples) fails CheckImages (sddt/inn.hpp).
+  explicit Policy(const Model& model);
+  static constexpr int kCheckedCycleSamples = 64;
 
   const Model& model() const { return model_; }
   const CouplingInn& inn() const { return inn_; }
@@ -44,10 +47,12 @@ class Policy {
   // Same dynamics in the INN's normalised coordinates (u_x, u_y, u_z); J_v_u = dv/du.
   Eigen::Vector3d NormalisedVelocity(const Eigen::Vector3d& u, PolicyWorkspace& ws,
                                      Eigen::Matrix3d* J_v_u = nullptr) const noexcept;
-  // Batched velocities in the surface frame (points as columns).
+  // Batched velocities in the surface frame (points as columns); throws sddt::Error, naming the
+  // point, for a velocity that is not finite.
   Eigen::Matrix3Xd Velocity(const Eigen::Ref<const Eigen::Matrix3Xd>& p_S) const;
 
   // The learned limit cycle F(C) sampled at n equal phases of the base cycle, in sketch units.
+  // Throws sddt::Error, naming the sample, when the samples fail CheckImages (sddt/inn.hpp).
   Eigen::Matrix2Xd LimitCycle(int n) const;
   double Period() const { return base_.params().Period(); }
 

@@ -67,8 +67,12 @@ class NeuralOde {
   // Glorot-uniform weights from a seeded generator, zero biases.
   static NeuralOde Random(int width, const Normalisation& normalisation, double alpha,
                           std::uint64_t seed);
-  static int NumParameters(int width) {
-    return 2 * width + width + width * width + width + 2 * width + 2;
+  // The widest network the constructors (and NeuralOdeOptions::IsValid) accept.
+  static constexpr int kMaxWidth = 1024;
+  // W1 2w, b1 w, W2 w^2, b2 w, W3 2w, b3 2: in 64 bits, exact for every int width.
+  static std::int64_t NumParameters(int width) {
+    const std::int64_t w = width;
+    return w * w + 6 * w + 2;
   }
 
   int width() const { return width_; }

@@ -2,6 +2,11 @@
 // Distances between query points, point sets and closed polylines: the one place sddt computes
 // them (the solvers and `sddt eval` call these). CGAL's AABB tree and kd-tree work behind a pimpl;
 // this header speaks Eigen only.
+//
+// Coordinates must lie in |x|, |y| <= kMaxExactCoordinate (1e100, sddt/sketch.hpp): the
+// constructors throw sddt::InputError naming the first point outside it, and a query point outside
+// it (or not finite) gets the distance +infinity (a zero gradient) without reaching CGAL's exact
+// predicates, which overflow there.
 #include <memory>
 
 #include <Eigen/Core>
@@ -12,7 +17,7 @@ namespace sddt {
 // segments embedded at z = 0. Built once; Query is const and safe to call from several threads.
 class PolylineDistance {
  public:
-  // At least 2 finite points. Segment i joins point i to point (i + 1) % n.
+  // At least 2 points in range. Segment i joins point i to point (i + 1) % n.
   explicit PolylineDistance(const Eigen::Matrix2Xd& closed_polyline);
   ~PolylineDistance();
   PolylineDistance(PolylineDistance&&) noexcept;
@@ -41,7 +46,7 @@ class PolylineDistance {
 // Orthogonal_k_neighbor_search). Built once; Query is const and thread-safe.
 class PointSetNearest {
  public:
-  explicit PointSetNearest(const Eigen::Matrix2Xd& points);  // at least 1 finite point
+  explicit PointSetNearest(const Eigen::Matrix2Xd& points);  // at least 1 point in range
   ~PointSetNearest();
   PointSetNearest(PointSetNearest&&) noexcept;
   PointSetNearest& operator=(PointSetNearest&&) noexcept;

@@ -43,10 +43,12 @@ struct Outline {
   int width = 0, height = 0;        // of the image
 };
 
-// Reads the image (PNG, JPG, BMP, ... with cv::imread; the first frame of a GIF through
-// cv::VideoCapture) and extracts the outline. Throws InputError naming the file when it cannot be
-// read, holds no shape, the shape fills the whole image (a hint suggests invert), or several
-// comparable shapes are found (their areas are listed).
+// Reads the image (PNG, JPG, BMP, ... with cv::imdecode; the first frame of a GIF with FFmpeg
+// through cv::VideoCapture; at most 256 MiB and kMaxImagePixels, sddt/input_file.hpp) and
+// extracts the outline. Throws InputError naming the file, in one message with the decoder's
+// complaint (nothing else reaches stderr), when it cannot be read or decoded, holds no shape, the
+// shape fills the whole image (a hint suggests invert), or several comparable shapes are found
+// (their areas are listed).
 Outline ExtractSilhouette(const std::string& image_path, const SilhouetteOptions& options = {});
 
 // The outline as a sketch CSV ("x,y" then one row per point).

@@ -13,6 +13,26 @@
 
 namespace sddt {
 
+// The coordinates a sketch may have (checked once, by CheckAdmissibility, which every sketch
+// passes before validate, fit, eval or plot use it): |x|, |y| <= kMaxSketchCoordinate, a size
+// (NormaliseSketch's scale, the mean radius) in [kMinSketchScale, kMaxSketchScale] (the ranges a
+// model file holds: Model::kMaxCoordinate, kMinScale, kMaxScale), and a bounding-box diagonal of
+// at least kMinExtentRelative of its largest |coordinate|, so that once centred its points are
+// rounded by at most ~1e-6 of its size (a double's spacing at |x| is 2.2e-16 |x|).
+inline constexpr double kMaxSketchCoordinate = 1e12;
+inline constexpr double kMinSketchScale = 1e-12, kMaxSketchScale = 1e12;
+inline constexpr double kMinExtentRelative = 1e-10;
+// What the distance queries and the preparation steps below accept (|x|, |y|): squared lengths
+// and their sums (perimeter^2 of 1e8 points is below 1e218) stay far inside a double's range and
+// CGAL's exact predicates never meet an overflow (past ~1e154 squared lengths are infinite).
+inline constexpr double kMaxExactCoordinate = 1e100;
+// Index of the first point with a coordinate that is not finite or beyond `limit` in absolute
+// value; -1 when every point is in range.
+Eigen::Index FirstPointOutOfRange(const Eigen::Matrix2Xd& points, double limit);
+// "point I is not finite (x, y)" or "point I (x, y) is outside the coordinate range |x|, |y| <=
+// LIMIT"; empty when every point is in range.
+std::string CoordinateRangeError(const Eigen::Matrix2Xd& points, double limit);
+
 struct Sketch {
   Eigen::Matrix2Xd points;         // as read, exact consecutive duplicates removed
   std::string source;              // file name (or the name given to the stream readers)
@@ -25,7 +45,11 @@ struct Sketch {
 // '#' comments and blank lines. JSON: {"points": [[x, y], ...]} (or a bare [[x, y], ...]).
 // Throws sddt::InputError naming file:line (unreadable or empty file, non-numeric token, NaN or
 // Inf, a row with other than two columns, no points).
+// The file is read by ReadInputFile (sddt/input_file.hpp): at most 256 MiB, a directory is
+// refused, a pipe or /dev/stdin is read with that bound.
 Sketch ReadSketch(const std::string& path);
+// The same on text already read; `source_name` names it in messages.
+Sketch ReadSketchText(const std::string& text, const std::string& source_name);
 Sketch ReadSketchCsv(std::istream& in, const std::string& source_name);
 Sketch ReadSketchJson(std::istream& in, const std::string& source_name);
 // Writes "x,y" then one row per point at full precision (%.17g), through a temporary file renamed
