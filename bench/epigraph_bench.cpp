@@ -22,6 +22,7 @@
 #include "ipopt/ipopt_backend.hpp"
 #include "nlopt/nlopt_backend.hpp"
 #include "sddt/constants.hpp"
+#include "staged_driver.hpp"
 #include "sddt/fit.hpp"
 #include "sddt/inn.hpp"
 #include "sddt/polyline_distance.hpp"
@@ -248,7 +249,7 @@ void FitComparison(double seconds, double smooth_seconds) {
     std::vector<FitIteration> log;
     BackendContext smooth_context(options, problem, BackendContext::Clock::now(), smooth_seconds,
                                   &log);
-    const Eigen::VectorXd smooth = RunSmoothLbfgs(smooth_context, identity).x;
+    const Eigen::VectorXd smooth = RunStaged(smooth_context, identity, MakeStageBackend(Solver::kLbfgsSmooth)).x;
     for (const std::string start : {"identity", "smooth"}) {
       const Eigen::VectorXd& x0 = start == "identity" ? identity : smooth;
       for (const std::string& backend : backends) {

@@ -5,6 +5,7 @@
 // onto FitTermination. It adds no logic that belongs to the problem.
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -25,7 +26,18 @@ class BackendContext {
         start_(start),
         deadline_(start + std::chrono::duration_cast<Clock::duration>(
                               std::chrono::duration<double>(time_budget_in_seconds))),
-        log_(log) {}
+        log_(log),
+        stopped_by_user_(std::make_shared<bool>(false)) {}
+  // The same budget, log and stop flag under other options: what one stage of the staged driver
+  // gives its backend (e.g. that stage's iteration budget).
+  BackendContext(const BackendContext& parent, const FitOptions& options)
+      : options_(options),
+        problem_(parent.problem_),
+        start_(parent.start_),
+        deadline_(parent.deadline_),
+        log_(parent.log_),
+        stage_prefix_(parent.stage_prefix_),
+        stopped_by_user_(parent.stopped_by_user_) {}
 
   const FitOptions& options() const { return options_; }
   HausdorffProblem& problem() { return problem_; }
@@ -36,19 +48,22 @@ class BackendContext {
     return std::chrono::duration<double>(deadline_ - Clock::now()).count();
   }
   // Every backend polls this: the time budget ran out, or the progress callback asked to stop.
-  bool TimeUp() const { return stopped_by_user_ || Clock::now() >= deadline_; }
-  bool StoppedByUser() const { return stopped_by_user_; }
+  bool TimeUp() const { return *stopped_by_user_ || Clock::now() >= deadline_; }
+  bool StoppedByUser() const { return *stopped_by_user_; }
+  // The staged driver's name for the current stage, put before every log row's own stage word
+  // (e.g. "stage 3/10 blur 2%: ipopt round 4 (160 live)").
+  void SetStagePrefix(std::string prefix) { stage_prefix_ = std::move(prefix); }
   // Appends a row to the log (stamping the iteration count and time) and calls the progress hook.
   void Report(const std::string& stage, double objective, double max_sq_distance) {
     FitIteration row;
     row.iteration = static_cast<int>(log_->size()) + 1;
     row.time_in_seconds = ElapsedSeconds();
-    row.stage = stage;
+    row.stage = stage_prefix_.empty() ? stage : stage_prefix_ + ": " + stage;
     row.objective = objective;
     row.max_distance = max_sq_distance > 0.0 ? std::sqrt(max_sq_distance) : 0.0;
     log_->push_back(row);
     if (options_.progress && options_.progress(row) == CallbackReturn::kStop) {
-      stopped_by_user_ = true;
+      *stopped_by_user_ = true;
     }
   }
 
@@ -57,7 +72,8 @@ class BackendContext {
   HausdorffProblem& problem_;
   Clock::time_point start_, deadline_;
   std::vector<FitIteration>* log_;
-  bool stopped_by_user_ = false;
+  std::string stage_prefix_;
+  std::shared_ptr<bool> stopped_by_user_;  // shared with the stages' contexts
 };
 
 struct BackendResult {
@@ -68,13 +84,23 @@ struct BackendResult {
   int iterations = 0, function_evaluations = 0, jacobian_evaluations = 0;
 };
 
+// Each function below runs ONE stage's problem as the staged driver (staged_driver.hpp) set it up
+// (targets, phases, cycle samples) within the context's options and budget.
+//
 // Epigraph backends: min t + alpha reg s.t. term_k <= t, with an active set of the largest terms
 // (solvers/epigraph.cpp drives them). algorithm: "mma", "ccsaq", "slsqp", "auglag".
 BackendResult RunIpopt(BackendContext& context, const Eigen::VectorXd& x0);
 BackendResult RunNlopt(BackendContext& context, const Eigen::VectorXd& x0,
                        const std::string& algorithm);
-// Log-sum-exp surrogate of the max, unconstrained, NLopt LBFGS with temperature continuation.
-BackendResult RunSmoothLbfgs(BackendContext& context, const Eigen::VectorXd& x0);
+// Log-sum-exp surrogate of the max at temperature tau = tau_ratio * (the largest term at x0),
+// unconstrained, NLopt LBFGS for at most `evaluations` evaluations.
+BackendResult RunSmoothStage(BackendContext& context, const Eigen::VectorXd& x0, double tau_ratio,
+                             int evaluations);
+// Least squares on the sketch terms alone with the phases held (the driver's correspondence
+// stages): min mean_k |F(c(phi_k)) - target_k|^2 + alpha reg, by NLopt's LBFGS, for at most
+// `evaluations` evaluations. (Without NLopt the driver runs Adam on the same objective.)
+BackendResult RunCorrespondenceLbfgs(BackendContext& context, const Eigen::VectorXd& x0,
+                                     int evaluations);
 // The paper's method: Adam on the discrete Hausdorff loss between cycle and sketch samples.
 BackendResult RunAdam(BackendContext& context, const Eigen::VectorXd& x0);
 

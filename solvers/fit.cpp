@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "backend.hpp"
+#include "staged_driver.hpp"
 #include "hausdorff_problem.hpp"
 #include "sddt/admissibility.hpp"
 #include "sddt/constants.hpp"
@@ -57,24 +58,29 @@ Eigen::VectorXd InitialPhases(const Eigen::Matrix2Xd& samples, int direction) {
   return phases;
 }
 
-#if defined(SDDT_WITH_NLOPT)
-// A smooth start, then an epigraph finish on the exact max from where it ended.
-solvers::BackendResult SmoothThenEpigraph(solvers::BackendContext& context,
-                                          const Eigen::VectorXd& x0, Solver finisher) {
-  solvers::BackendResult smooth = solvers::RunSmoothLbfgs(context, x0);
+// The staged driver with the solver's backend; smooth+ipopt and smooth+mma add an epigraph finish
+// on the sketch from where the smooth stages ended.
+solvers::BackendResult RunBackend(Solver solver, solvers::BackendContext& context,
+                                  const Eigen::VectorXd& x0) {
+  if (solver != Solver::kSmoothIpopt && solver != Solver::kSmoothMma) {
+    return solvers::RunStaged(context, x0, solvers::MakeStageBackend(solver));
+  }
+  solvers::BackendResult smooth =
+      solvers::RunStaged(context, x0, solvers::MakeStageBackend(Solver::kLbfgsSmooth));
   if (smooth.termination == FitTermination::kFailure || context.TimeUp()) return smooth;
+  context.SetStagePrefix("finish");
+  solvers::BackendResult finish;
 #if defined(SDDT_WITH_IPOPT)
-  solvers::BackendResult finish = finisher == Solver::kSmoothIpopt
-                                      ? solvers::RunIpopt(context, smooth.x)
-                                      : solvers::RunNlopt(context, smooth.x, "mma");
-#else
-  (void)finisher;
-  solvers::BackendResult finish = solvers::RunNlopt(context, smooth.x, "mma");
+  finish = solver == Solver::kSmoothIpopt ? solvers::RunIpopt(context, smooth.x)
+                                          : solvers::RunNlopt(context, smooth.x, "mma");
+#elif defined(SDDT_WITH_NLOPT)
+  finish = solvers::RunNlopt(context, smooth.x, "mma");
 #endif
+  context.SetStagePrefix("");
   finish.iterations += smooth.iterations;
   finish.function_evaluations += smooth.function_evaluations;
   finish.jacobian_evaluations += smooth.jacobian_evaluations;
-  finish.backend_status = smooth.backend_status + "; " + finish.backend_status;
+  finish.backend_status = smooth.backend_status + "; finish: " + finish.backend_status;
   if (finish.termination == FitTermination::kFailure) {
     // A failed finish must not discard a usable smooth fit.
     smooth.backend_status = finish.backend_status;
@@ -82,41 +88,6 @@ solvers::BackendResult SmoothThenEpigraph(solvers::BackendContext& context,
     return smooth;
   }
   return finish;
-}
-#endif
-
-// Only called for IsAvailable(solver).
-solvers::BackendResult RunBackend(Solver solver, solvers::BackendContext& context,
-                                  const Eigen::VectorXd& x0) {
-  switch (solver) {
-    case Solver::kAdam:
-      return solvers::RunAdam(context, x0);
-#if defined(SDDT_WITH_IPOPT)
-    case Solver::kIpopt:
-      return solvers::RunIpopt(context, x0);
-#endif
-#if defined(SDDT_WITH_NLOPT)
-    case Solver::kNloptMma:
-      return solvers::RunNlopt(context, x0, "mma");
-    case Solver::kNloptCcsaq:
-      return solvers::RunNlopt(context, x0, "ccsaq");
-    case Solver::kNloptSlsqp:
-      return solvers::RunNlopt(context, x0, "slsqp");
-    case Solver::kNloptAuglag:
-      return solvers::RunNlopt(context, x0, "auglag");
-    case Solver::kSmoothIpopt:
-    case Solver::kSmoothMma:
-      return SmoothThenEpigraph(context, x0, solver);
-    case Solver::kDefault:
-    case Solver::kLbfgsSmooth:
-      // The default pipeline (evidence in solvers/README.md): the smooth surrogate with
-      // temperature continuation; the epigraph finishes measured no better per second.
-      return solvers::RunSmoothLbfgs(context, x0);
-#endif
-    default:
-      break;
-  }
-  throw InputError(std::string("fit: solver '") + ToString(solver) + "' is not in this build");
 }
 
 }  // namespace
@@ -223,6 +194,12 @@ bool FitOptions::IsValid(std::string* why) const {
     if (!(sigma >= 0.0) || sigma > 0.25)
       return fail("coarse_to_fine: every blur must be in [0, 0.25] of the perimeter");
   }
+  for (double sigma : correspondence_blur) {
+    if (!(sigma >= 0.0) || sigma > 0.25)
+      return fail("correspondence_blur: every blur must be in [0, 0.25] of the perimeter");
+  }
+  if (correspondence_evaluations < 1 || correspondence_evaluations > 1000000)
+    return fail("correspondence_evaluations must be in [1, 1000000]");
   if (!(regularization >= 0.0) || !std::isfinite(regularization))
     return fail("regularization must be >= 0");
   if (regularization_samples < 0) return fail("regularization_samples must be >= 0");
@@ -388,8 +365,6 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
   solvers::HausdorffProblem problem(setup, sized.architecture);
   const CouplingInn initial(sized.architecture, sized.seed);
   const Eigen::VectorXd x0 = problem.InitialVariables(initial.parameters());
-  // Without phase variables the phases are data: the nearest points of the initial cycle.
-  if (!sized.phase_variables) problem.ReassignPhases(x0);
   solvers::BackendContext context(sized, problem, start, sized.max_time_in_seconds, &s.log);
   solvers::BackendResult result = RunBackend(sized.solver, context, x0);
 

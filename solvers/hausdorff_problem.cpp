@@ -123,6 +123,30 @@ double HausdorffProblem::WeightedGradient(const Eigen::VectorXd& x, const Weighi
   return value;
 }
 
+double HausdorffProblem::CorrespondenceGradient(const Eigen::VectorXd& x, Eigen::VectorXd* sq,
+                                                Eigen::VectorXd* grad_theta) const {
+  SetTheta(x);
+  const int n = num_sketch_terms();
+  const int r = static_cast<int>(setup_.regularization_samples.cols());
+  const bool regularize = setup_.regularization > 0.0 && r > 0;
+  Eigen::Matrix2Xd y(2, n + (regularize ? r : 0));
+  for (int k = 0; k < n; ++k) y.col(k) = Circle(Phase(x, k));
+  if (regularize) y.rightCols(r) = setup_.regularization_samples;
+  const Eigen::Matrix2Xd images = inn_.Forward(y, nullptr, nullptr, &tape_);
+  const Eigen::Matrix2Xd diff = images.leftCols(n) - targets_;
+  *sq = diff.colwise().squaredNorm().transpose();
+  double value = sq->mean();
+  Eigen::Matrix2Xd g(2, y.cols());
+  g.leftCols(n) = (2.0 / n) * diff;
+  if (regularize) {
+    const Eigen::Matrix2Xd offset = images.rightCols(r) - setup_.regularization_samples;
+    value += setup_.regularization * offset.squaredNorm() / r;
+    g.rightCols(r) = (2.0 * setup_.regularization / r) * offset;
+  }
+  inn_.Backward(tape_, g, grad_theta);
+  return value;
+}
+
 void HausdorffProblem::TermJacobian(const Eigen::VectorXd& x, const std::vector<int>& terms,
                                     Eigen::VectorXd* sq, Eigen::MatrixXd* d_theta,
                                     Eigen::VectorXd* d_phase) const {

@@ -63,6 +63,11 @@ class HausdorffProblem {
   using Weighing = std::function<double(const Eigen::VectorXd& sq, Eigen::VectorXd* w)>;
   double WeightedGradient(const Eigen::VectorXd& x, const Weighing& weigh, Eigen::VectorXd* sq,
                           Eigen::VectorXd* grad) const;
+  // The correspondence objective: f = mean_k |F(c(phi_k)) - target_k|^2 over the sketch terms
+  // alone + alpha reg(theta), and its gradient with respect to theta only (size P: the phases are
+  // held). Cheaper than WeightedGradient: no cycle terms, no distance queries.
+  double CorrespondenceGradient(const Eigen::VectorXd& x, Eigen::VectorXd* sq,
+                                Eigen::VectorXd* grad_theta) const;
   // For the listed terms: values, dense d term / d theta rows (|terms| x P, column-major) and
   // d term / d phi_k (0 for cycle terms and without phase variables).
   void TermJacobian(const Eigen::VectorXd& x, const std::vector<int>& terms, Eigen::VectorXd* sq,
@@ -73,6 +78,8 @@ class HausdorffProblem {
   // Without phase variables: sets each sketch sample's phase to that of the nearest point of the
   // learned cycle sampled at `samples` phases. No-op with phase variables.
   void ReassignPhases(const Eigen::VectorXd& x, int samples = 2048);
+  // Without phase variables: back to the setup's initial phases. No-op with phase variables.
+  void ResetPhases() { fixed_phases_ = setup_.initial_phases; }
 
   // Exchange step for the semi-infinite cycle -> sketch constraint: finds the points of the whole
   // learned cycle (adaptively sampled) that lie farther from the targets than every cycle sample
@@ -85,6 +92,7 @@ class HausdorffProblem {
   // cycle samples' distances are taken to), e.g. by a smoothed sketch for a coarse-to-fine start.
   // ExactHausdorff keeps measuring against the setup's sketch.
   void SetTargets(const Eigen::Matrix2Xd& samples, const Eigen::Matrix2Xd& polyline);
+  const Eigen::Matrix2Xd& targets() const { return targets_; }
 
   // The learned cycle F(C) at n equal phases (normalised units).
   Eigen::Matrix2Xd LearnedCycle(const Eigen::VectorXd& x, int n) const;

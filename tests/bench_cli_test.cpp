@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 
 constexpr const char* kHeader =
     "shape,solver,seed,status,time,iterations,H,H_normalised,contact_H,H_abs,contact_H_abs,"
-    "contact_points,eval_time,params,oas,message";
+    "contact_points,eval_time,params,oas,message,length_ratio,max_condition,verdict";
 
 using Result = testing::CliResult;
 
@@ -139,11 +139,12 @@ TEST_F(BenchCli, ShardsMergeToTheUnshardedRun) {
 // the summary counts the failed and errored runs.
 TEST_F(BenchCli, MergeKeepsCellsAsWrittenAndSortsRuns) {
   const std::string a =
-      "egg,lbfgs-smooth,10,CONVERGENCE,1.50,12,0.0100,0.0100,-1,1.6,-1,-1,0.2,4128,yes,";
-  const std::string b = "egg,lbfgs-smooth,2,ERROR,-1,-1,-1,-1,-1,-1,-1,-1,-1,-1,yes,boom";
+      "egg,lbfgs-smooth,10,CONVERGENCE,1.50,12,0.0100,0.0100,-1,1.6,-1,-1,0.2,4128,yes,,1.01,"
+      "12.5,good";
+  const std::string b = "egg,lbfgs-smooth,2,ERROR,-1,-1,-1,-1,-1,-1,-1,-1,-1,-1,yes,boom,-1,-1,";
   const std::string c =
       "\"a,b\",base-system,0,CONVERGENCE,0.5,537,0.0370492,0.0370492,0.0370492,19.3921,19.3921,"
-      "53823,0.70289,3,yes,\"say \"\"hi\"\", twice\"";
+      "53823,0.70289,3,yes,\"say \"\"hi\"\", twice\",1.2,1,poor";
   std::ofstream(Path("one.csv")) << kHeader << "\n" << a << "\n" << c << "\n";
   std::ofstream(Path("two.csv")) << kHeader << "\r\n" << b << "\r\n";
   const Result m = Run("bench-merge '" + Path("one.csv") + "' '" + Path("two.csv") + "' -o '" +
@@ -153,6 +154,19 @@ TEST_F(BenchCli, MergeKeepsCellsAsWrittenAndSortsRuns) {
   const std::string md = Read(Path("m.md"));
   EXPECT_NE(md.find("| lbfgs-smooth | yes | 2 | 1 | 0.01 |"), std::string::npos) << md;
   EXPECT_NE(md.find("1 runs ended with an error"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 1 / 1 |"), std::string::npos) << "good verdicts of lbfgs-smooth\n" << md;
+}
+
+// A results file from before the verdict columns were appended still merges: its runs get the
+// new header with those cells unknown.
+TEST_F(BenchCli, MergeReadsFilesWrittenBeforeTheVerdictColumns) {
+  const std::string header = kHeader;
+  const std::string old_header = header.substr(0, header.find(",length_ratio"));
+  const std::string run = "egg,lbfgs-smooth,0,CONVERGENCE,1.5,12,0.01,0.01,-1,1.6,-1,-1,0.2,4128,yes,";
+  std::ofstream(Path("old.csv")) << old_header << "\n" << run << "\n";
+  const Result m = Run("bench-merge '" + Path("old.csv") + "' -o '" + Path("m.csv") + "'");
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(Read(Path("m.csv")), header + "\n" + run + ",-1,-1,\n");
 }
 
 TEST_F(BenchCli, BaselinesAddTheirRows) {

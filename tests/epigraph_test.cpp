@@ -1,6 +1,7 @@
 // The epigraph program, its active-set driver and the Ipopt / NLopt backends.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -370,8 +371,11 @@ TEST_P(EpigraphFit, FitDispatchesAndImprovesOnTheIdentity) {
   EXPECT_FALSE(summary.backend_status.empty());
   EXPECT_GT(summary.iterations, 0);
   EXPECT_FALSE(summary.log.empty());
-  EXPECT_NE(summary.log.front().stage.find(GetParam() == "ipopt" ? "ipopt" : "nlopt-"),
-            std::string::npos);
+  // The backend's own rows, under the driver's stage names.
+  const std::string own = GetParam() == "ipopt" ? ": ipopt" : ": nlopt-";
+  EXPECT_TRUE(std::any_of(summary.log.begin(), summary.log.end(), [&](const FitIteration& row) {
+    return row.stage.find(own) != std::string::npos;
+  }));
   // The identity map leaves H / diagonal ~ 0.11 on this ellipse.
   EXPECT_LT(summary.hausdorff_normalised, 0.06);
   EXPECT_GT(summary.hausdorff_normalised, 0.0);

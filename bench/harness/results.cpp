@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 // The one mapping between the CSV's columns and ResultRow's fields: the fixed leading columns
 // (tests and scripts rely on them), then the extras.
 using Column = std::pair<const char*, std::string ResultRow::*>;
-const std::array<Column, 16> kColumns = {{
+const std::array<Column, 19> kColumns = {{
     {"shape", &ResultRow::shape},
     {"solver", &ResultRow::method},
     {"seed", &ResultRow::seed},
@@ -38,11 +38,16 @@ const std::array<Column, 16> kColumns = {{
     {"params", &ResultRow::params},
     {"oas", &ResultRow::oas},
     {"message", &ResultRow::message},
+    {"length_ratio", &ResultRow::length_ratio},
+    {"max_condition", &ResultRow::max_condition},
+    {"verdict", &ResultRow::verdict},
 }};
+// Files written before the verdict columns were appended have only the first 16.
+constexpr std::size_t kColumnsBeforeVerdict = 16;
 
 ResultRow FromFields(std::vector<std::string> fields) {
   ResultRow row;
-  for (std::size_t i = 0; i < kColumns.size(); ++i) row.*kColumns[i].second = std::move(fields[i]);
+  for (std::size_t i = 0; i < fields.size(); ++i) row.*kColumns[i].second = std::move(fields[i]);
   return row;
 }
 
@@ -87,7 +92,9 @@ std::vector<ResultRow> ReadResults(const std::string& path) {
   if (!in) throw InputError(path + ": cannot open the results file");
   std::string line;
   if (!std::getline(in, line)) throw InputError(path + ":1: empty file, expected a header");
-  if (CsvSplit(line) != columns) {
+  const std::vector<std::string> header = CsvSplit(line);
+  const std::vector<std::string> older(columns.begin(), columns.begin() + kColumnsBeforeVerdict);
+  if (header != columns && header != older) {
     std::string expected;
     for (const auto& h : columns) expected += (expected.empty() ? "" : ",") + h;
     throw InputError(path + ":1: header does not match; expected '" + expected + "'");
@@ -96,9 +103,9 @@ std::vector<ResultRow> ReadResults(const std::string& path) {
   for (int number = 2; std::getline(in, line); ++number) {
     if (line.empty()) continue;
     std::vector<std::string> fields = CsvSplit(line);
-    if (fields.size() != columns.size()) {
+    if (fields.size() != header.size()) {
       throw InputError(path + ":" + std::to_string(number) + ": expected " +
-                       std::to_string(columns.size()) + " fields, found " +
+                       std::to_string(header.size()) + " fields, found " +
                        std::to_string(fields.size()));
     }
     ResultRow row = FromFields(std::move(fields));

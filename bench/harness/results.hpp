@@ -30,6 +30,10 @@ struct ResultRow {
   std::string params = kNotAvailable;
   std::string oas;  // "yes" / "no": orbitally asymptotically stable by construction
   std::string message;
+  // Appended columns (a file without them, from before, still reads: they stay unknown).
+  std::string length_ratio = kNotAvailable;  // learned cycle length / sketch length
+  std::string max_condition = kNotAvailable;  // of J_F along the base cycle
+  std::string verdict;  // FitVerdict's name ("good" / "poor"); empty when not judged
 };
 
 // The header, in column order.
@@ -41,8 +45,8 @@ std::string Number(double v);
 // The CSV text: the header, then one line per row in the given order.
 std::string CsvText(const std::vector<ResultRow>& rows);
 
-// Reads a CSV written by sddt bench. Throws sddt::InputError naming the file (and line) for
-// another header, a wrong field count or a seed that is not an integer.
+// Reads a CSV written by sddt bench (also one from before the appended columns). Throws
+// sddt::InputError naming the file (and line) for another header, a wrong field count or a seed that is not an integer.
 std::vector<ResultRow> ReadResults(const std::string& path);
 
 // The rows of every file; throws sddt::InputError when a (shape, method, seed) is in two files

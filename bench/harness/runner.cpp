@@ -33,6 +33,13 @@ std::mutex& IpoptMutex() {
   return mutex;
 }
 
+// The verdict of `sddt fit` / `sddt eval` on a learned cycle, and the numbers behind it.
+void FillVerdict(const CycleEvaluation& cycle, const VerdictOptions& options, ResultRow* row) {
+  row->length_ratio = Number(cycle.length_ratio);
+  row->max_condition = Number(cycle.max_condition);
+  row->verdict = ToString(JudgeCycle(cycle, options).verdict);
+}
+
 }  // namespace
 
 Shard ParseShard(const std::string& text) {
@@ -102,6 +109,7 @@ ResultRow RunTask(const Task& task, const RunSettings& settings) {
       const auto t0 = Clock::now();
       const Model model = BaseSystemModel(circle);
       const CycleEvaluation cycle = EvaluateCycle(model, sketch);
+      FillVerdict(cycle, VerdictOptions(), &row);
       row.status = "CONVERGENCE";
       row.time = Number(circle.total_time_in_seconds);
       row.iterations = std::to_string(circle.evaluations);
@@ -165,6 +173,7 @@ ResultRow RunTask(const Task& task, const RunSettings& settings) {
       row.h = Number(cycle.hausdorff_normalised);
       row.h_normalised = Number(cycle.hausdorff_normalised);
       row.h_abs = Number(cycle.hausdorff);
+      FillVerdict(cycle, options.verdict, &row);
       fill_contact([&] { return EvaluateContact(model, sketch); });
       row.eval_time = Number(Seconds(t0));
       keep_model(model);

@@ -44,16 +44,18 @@ std::string SummaryMarkdown(const std::vector<ResultRow>& rows, const std::strin
         "divided by the sketch's bounding-box diagonal. Failed runs are counted, not in the "
         "medians.\n\n"
      << "| method | O.A.S. | runs | failed | median H | worst H | median contact H | worst "
-        "contact H | median time (s) |\n"
-     << "|---|---|---|---|---|---|---|---|---|\n";
+        "contact H | median time (s) | good verdicts |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& m : methods) {
     std::vector<double> h, c, t;
-    int runs = 0, failed = 0;
+    int runs = 0, failed = 0, good = 0, judged = 0;
     std::string oas = "?";
     for (const ResultRow& r : rows) {
       if (r.method != m) continue;
       ++runs;
       oas = r.oas;
+      if (!r.verdict.empty()) ++judged;
+      if (r.verdict == "good") ++good;
       if (!usable(r)) {
         ++failed;
         continue;
@@ -65,7 +67,8 @@ std::string SummaryMarkdown(const std::vector<ResultRow>& rows, const std::strin
     md << "| " << m << " | " << oas << " | " << runs << " | " << failed << " | " << Cell(Median(h))
        << " | " << Cell(h.empty() ? -1.0 : *std::max_element(h.begin(), h.end())) << " | "
        << Cell(Median(c)) << " | " << Cell(c.empty() ? -1.0 : *std::max_element(c.begin(), c.end()))
-       << " | " << Cell(Median(t)) << " |\n";
+       << " | " << Cell(Median(t)) << " | "
+       << (judged > 0 ? std::to_string(good) + " / " + std::to_string(judged) : "-") << " |\n";
   }
 
   // Per shape: median H over seeds of each method, and the winner (lowest median H).

@@ -50,7 +50,9 @@ BackendResult RunAdam(BackendContext& context, const Eigen::VectorXd& x0) {
 
   Eigen::Matrix2Xd base(2, m);
   for (int j = 0; j < m; ++j) base.col(j) << std::cos(kTwoPi * j / m), std::sin(kTwoPi * j / m);
-  const PointSetNearest sketch_tree(setup.sketch_samples);
+  // The stage's targets (the sketch, or a blurred sketch in the driver's early stages).
+  const Eigen::Matrix2Xd& targets = problem.targets();
+  const PointSetNearest sketch_tree(targets);
   CouplingInn inn(problem.architecture());
 
   BackendResult result;
@@ -65,7 +67,7 @@ BackendResult RunAdam(BackendContext& context, const Eigen::VectorXd& x0) {
     inn.set_parameters(theta);
     InnTape tape;
     const Eigen::Matrix2Xd cycle = inn.Forward(base, nullptr, nullptr, &tape);
-    const DiscreteHausdorff h = Evaluate(cycle, setup.sketch_samples, sketch_tree);
+    const DiscreteHausdorff h = Evaluate(cycle, targets, sketch_tree);
     x.head(p) = theta;
     const double reg = problem.Regularization(x, &reg_grad);
     const double loss = h.value + reg;

@@ -241,19 +241,23 @@ int NloptVariableCount(const HausdorffProblem& problem) {
   return problem.num_parameters() + problem.num_phases() + 1;
 }
 
-BackendResult RunNloptWithSettings(BackendContext& context, const Eigen::VectorXd& x0,
-                                   const std::string& algorithm, const NloptSettings& settings) {
-  NloptRoundSolver solver(algorithm, settings, std::max(1e-12, context.options().tolerance));
-  if (algorithm == "slsqp" &&
-      NloptVariableCount(context.problem()) > settings.slsqp_max_variables) {
+void CheckNloptProblemSize(const HausdorffProblem& problem, const std::string& algorithm,
+                           const NloptSettings& settings) {
+  if (algorithm == "slsqp" && NloptVariableCount(problem) > settings.slsqp_max_variables) {
     throw InputError(
         "fit: nlopt-slsqp keeps a dense BFGS matrix of (variables)^2 entries and is "
         "limited to " +
         std::to_string(settings.slsqp_max_variables) +
         " variables; this network and sample count give " +
-        std::to_string(NloptVariableCount(context.problem())) +
+        std::to_string(NloptVariableCount(problem)) +
         " (use a smaller --width/--blocks, or nlopt-mma / ipopt)");
   }
+}
+
+BackendResult RunNloptWithSettings(BackendContext& context, const Eigen::VectorXd& x0,
+                                   const std::string& algorithm, const NloptSettings& settings) {
+  NloptRoundSolver solver(algorithm, settings, std::max(1e-12, context.options().tolerance));
+  CheckNloptProblemSize(context.problem(), algorithm, settings);
   EpigraphDriverOptions driver = DriverOptionsFrom(context.options());
   if (settings.trust_radius >= 0.0) driver.trust_radius = settings.trust_radius;
   return SolveEpigraph(context, x0, solver, driver);

@@ -26,6 +26,10 @@ struct NloptSettings {
   int slsqp_max_variables = 800;
 };
 
+// Throws sddt::InputError when the algorithm refuses a problem this size (SLSQP's dense matrix),
+// before any work is done.
+void CheckNloptProblemSize(const HausdorffProblem& problem, const std::string& algorithm,
+                           const NloptSettings& settings = NloptSettings());
 // RunNlopt with explicit settings. Throws sddt::InputError for an unknown algorithm and for
 // SLSQP above settings.slsqp_max_variables.
 BackendResult RunNloptWithSettings(BackendContext& context, const Eigen::VectorXd& x0,

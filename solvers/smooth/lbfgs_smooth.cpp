@@ -1,6 +1,7 @@
 // The smooth surrogate: f = tau log sum_k exp(term_k / tau) + alpha reg, a soft maximum of the
-// squared distances, minimised without constraints by NLopt's LBFGS while the temperature falls
-// (tau is a fraction of the current largest term, from "about the mean" to "about the max").
+// squared distances, minimised without constraints by NLopt's LBFGS; the staged driver lowers the
+// temperature from stage to stage (tau is a fraction of the current largest term, from "about the
+// mean" to "about the max"). Also the least-squares solver of the driver's correspondence stages.
 #include <nlopt.hpp>
 
 #include <algorithm>
@@ -9,7 +10,6 @@
 #include <sstream>
 
 #include "backend.hpp"
-#include "sddt/sketch.hpp"
 
 namespace sddt::solvers {
 namespace {
@@ -20,8 +20,10 @@ struct SmoothState {
   std::string stage;
   int evaluations = 0;
   Eigen::VectorXd best_x;
-  double best_max = std::numeric_limits<double>::infinity();
+  double best_merit = std::numeric_limits<double>::infinity();  // of best_x (see Objective)
   Eigen::VectorXd sq, grad;
+  // Correspondence stage: the mean of the sketch terms alone, phases held where they are.
+  bool correspondence = false;
 };
 
 // Soft maximum and its weights (softmax), computed around the max so nothing overflows.
@@ -39,14 +41,26 @@ double Objective(unsigned n, const double* x_raw, double* grad_raw, void* data) 
   const Eigen::Map<const Eigen::VectorXd> x(x_raw, n);
   const Eigen::VectorXd xv = x;
   const double tau = state->tau;
-  const double value = problem.WeightedGradient(
-      xv, [tau](const Eigen::VectorXd& sq, Eigen::VectorXd* w) { return SoftMax(sq, tau, w); },
-      &state->sq, &state->grad);
+  const bool correspondence = state->correspondence;
+  double value = 0.0;
+  if (correspondence) {
+    Eigen::VectorXd grad_theta;
+    value = problem.CorrespondenceGradient(xv, &state->sq, &grad_theta);
+    state->grad.setZero(n);
+    state->grad.head(problem.num_parameters()) = grad_theta;
+  } else {
+    value = problem.WeightedGradient(
+        xv, [tau](const Eigen::VectorXd& sq, Eigen::VectorXd* w) { return SoftMax(sq, tau, w); },
+        &state->sq, &state->grad);
+  }
   if (grad_raw) Eigen::Map<Eigen::VectorXd>(grad_raw, n) = state->grad;
   ++state->evaluations;
   const double max_term = state->sq.maxCoeff();
-  if (max_term < state->best_max && std::isfinite(value)) {
-    state->best_max = max_term;
+  // The smooth stages keep the point of the smallest max, the least squares that of the smallest
+  // objective (LBFGS may end elsewhere, e.g. after a failed line search).
+  const double merit = correspondence ? value : max_term;
+  if (merit < state->best_merit && std::isfinite(value)) {
+    state->best_merit = merit;
     state->best_x = xv;
   }
   if (state->evaluations % 10 == 0) state->context->Report(state->stage, value, max_term);
@@ -54,120 +68,32 @@ double Objective(unsigned n, const double* x_raw, double* grad_raw, void* data) 
   return std::isfinite(value) ? value : std::numeric_limits<double>::max();
 }
 
-// The sketch blurred along its arc length by a circular Gaussian of standard deviation sigma (a
-// fraction of the perimeter): n samples in the same arc-length positions as the sketch samples,
-// and a polyline four times denser.
-void BlurredSketch(const Eigen::Matrix2Xd& polyline, int n, double sigma, Eigen::Matrix2Xd* samples,
-                   Eigen::Matrix2Xd* dense_out) {
-  const int dense_count = 4 * n;
-  const Eigen::Matrix2Xd dense = ResampleByArcLength(polyline, dense_count);
-  const double s = sigma * dense_count;  // in dense samples
-  const int half = std::min(static_cast<int>(std::ceil(3.0 * s)), dense_count / 2);
-  Eigen::VectorXd kernel(2 * half + 1);
-  for (int i = -half; i <= half; ++i) kernel[i + half] = std::exp(-0.5 * i * i / (s * s));
-  kernel /= kernel.sum();
-  Eigen::Matrix2Xd blurred = Eigen::Matrix2Xd::Zero(2, dense_count);
-  for (int k = 0; k < dense_count; ++k) {
-    for (int i = -half; i <= half; ++i) {
-      const int source = ((k + i) % dense_count + dense_count) % dense_count;
-      blurred.col(k) += kernel[i + half] * dense.col(source);
-    }
+// One LBFGS run on `state`'s objective from x; the best point seen is in state.best_x.
+std::string Minimize(SmoothState& state, std::vector<double>& x, int evaluations, double ftol) {
+  nlopt::opt opt(nlopt::LD_LBFGS, static_cast<unsigned>(x.size()));
+  opt.set_min_objective(Objective, &state);
+  opt.set_vector_storage(10);
+  opt.set_maxeval(std::max(1, evaluations));
+  opt.set_ftol_rel(ftol);
+  opt.set_maxtime(std::max(1e-3, state.context->RemainingSeconds()));
+  double value = 0.0;
+  try {
+    const nlopt::result status = opt.optimize(x, value);
+    return nlopt_result_to_string(static_cast<nlopt_result>(status));
+  } catch (const nlopt::forced_stop&) {
+    return "time limit";
+  } catch (const nlopt::roundoff_limited&) {
+    return "ROUNDOFF_LIMITED";  // usable: LBFGS cannot make more progress here
+  } catch (const std::exception& e) {
+    return std::string("NLopt failure: ") + e.what();
   }
-  samples->resize(2, n);
-  for (int k = 0; k < n; ++k) samples->col(k) = blurred.col(4 * k);
-  *dense_out = blurred;
 }
 
-}  // namespace
-
-BackendResult RunSmoothLbfgs(BackendContext& context, const Eigen::VectorXd& x0) {
-  HausdorffProblem& problem = context.problem();
-  const FitOptions& options = context.options();
+BackendResult Finish(BackendContext& context, const SmoothState& state, const Eigen::VectorXd& x0,
+                     const std::string& status, const std::string& done) {
   BackendResult result;
-  result.x = x0;
-  SmoothState state;
-  state.context = &context;
-  state.best_x = x0;
-  Eigen::VectorXd sq;
-  problem.Terms(x0, &sq);
-  state.best_max = sq.maxCoeff();
-
-  // tau as a fraction of the current largest term (and, stage by stage, the coarse-to-fine blur
-  // of the targets: see FitOptions::coarse_to_fine): 1 is close to a (weighted) mean, 0.01 is
-  // within a few percent of the max.
-  const std::vector<double> ratios = {1.0, 0.3, 0.1, 0.03, 0.01};
-  const int total_evaluations = options.max_iterations > 0 ? options.max_iterations : 1500;
-  std::vector<double> x(x0.data(), x0.data() + x0.size());
-  nlopt::result status = nlopt::SUCCESS;
-  std::string status_word = "SUCCESS";
-  const std::vector<double>& blur = options.coarse_to_fine;
-  // After the terms change (new targets, phases or cycle samples), the best point is the one the
-  // last stage ended on, judged afresh.
-  auto restart_here = [&]() {
-    state.best_x = Eigen::Map<const Eigen::VectorXd>(x.data(), x.size());
-    problem.Terms(state.best_x, &sq);
-    state.best_max = sq.maxCoeff();
-  };
-  for (std::size_t s = 0; s < ratios.size() && !context.TimeUp(); ++s) {
-    const double sigma = s < blur.size() ? blur[s] : 0.0;
-    const double previous_sigma = s > 0 && s - 1 < blur.size() ? blur[s - 1] : 0.0;
-    if (sigma > 0.0) {
-      Eigen::Matrix2Xd samples, dense;
-      BlurredSketch(problem.setup().sketch_polyline, problem.num_sketch_terms(), sigma, &samples,
-                    &dense);
-      problem.SetTargets(samples, dense);
-    } else if (previous_sigma > 0.0) {
-      problem.SetTargets(problem.setup().sketch_samples, problem.setup().sketch_polyline);
-    }
-    bool changed = sigma > 0.0 || previous_sigma > 0.0;
-    if (s > 0 && problem.num_phases() == 0) {
-      // Without phase variables the phases are re-assigned between stages (outer iterations) to
-      // the nearest points of the current cycle.
-      problem.ReassignPhases(Eigen::Map<const Eigen::VectorXd>(x.data(), x.size()));
-      changed = true;
-    }
-    if (s > 0 && options.exchange_cycle_samples) {
-      const int most = std::max(1, problem.setup().cycle_samples / 8);
-      changed |= problem.AddWorstCyclePoints(
-                     Eigen::Map<const Eigen::VectorXd>(x.data(), x.size()), most) > 0;
-    }
-    if (changed) restart_here();
-    problem.Terms(Eigen::Map<const Eigen::VectorXd>(x.data(), x.size()), &sq);
-    state.tau = std::max(ratios[s] * sq.maxCoeff(), 1e-14);
-    std::ostringstream stage;
-    stage << "smooth tau=" << ratios[s] << "*max";
-    if (sigma > 0.0) stage << " blur " << 100.0 * sigma << "%";
-    state.stage = stage.str();
-    nlopt::opt opt(nlopt::LD_LBFGS, static_cast<unsigned>(x.size()));
-    opt.set_min_objective(Objective, &state);
-    opt.set_vector_storage(10);
-    opt.set_maxeval(std::max(10, total_evaluations / static_cast<int>(ratios.size())));
-    opt.set_ftol_rel(options.tolerance);
-    const double remaining = context.RemainingSeconds();
-    if (remaining <= 0) break;
-    opt.set_maxtime(remaining);
-    double value = 0.0;
-    try {
-      status = opt.optimize(x, value);
-      status_word = "LBFGS stage " + std::to_string(s + 1) + ": " +
-                    nlopt_result_to_string(static_cast<nlopt_result>(status));
-    } catch (const nlopt::forced_stop&) {
-      status_word = "time limit";
-      break;
-    } catch (const nlopt::roundoff_limited&) {
-      status_word = "ROUNDOFF_LIMITED";  // usable: LBFGS cannot make more progress at this tau
-    } catch (const std::exception& e) {
-      status_word = std::string("NLopt failure: ") + e.what();
-    }
-    // Continue the next stage from the best point seen (LBFGS may end on a worse evaluation).
-    std::copy(state.best_x.data(), state.best_x.data() + state.best_x.size(), x.begin());
-  }
-  // Whatever stage it stopped in, a later finish measures against the sketch itself.
-  if (!blur.empty()) {
-    problem.SetTargets(problem.setup().sketch_samples, problem.setup().sketch_polyline);
-  }
   result.x = state.best_x;
-  result.backend_status = status_word;
+  result.backend_status = "LBFGS: " + status;
   result.function_evaluations = result.jacobian_evaluations = state.evaluations;
   result.iterations = state.evaluations;
   if (!result.x.allFinite()) {
@@ -175,11 +101,54 @@ BackendResult RunSmoothLbfgs(BackendContext& context, const Eigen::VectorXd& x0)
     result.termination = FitTermination::kFailure;
     result.message = "non-finite variables";
   } else {
+    // NLopt's generic failure (LBFGS's line search giving up, typically near a minimum) still
+    // leaves the best point it saw: usable, like ROUNDOFF_LIMITED.
     result.termination =
         context.TimeUp() ? FitTermination::kNoConvergence : FitTermination::kConvergence;
-    result.message = context.TimeUp() ? "time limit reached" : "temperature continuation done";
+    result.message = context.TimeUp() ? "time limit reached" : done;
   }
   return result;
+}
+
+}  // namespace
+
+BackendResult RunSmoothStage(BackendContext& context, const Eigen::VectorXd& x0, double tau_ratio,
+                             int evaluations) {
+  HausdorffProblem& problem = context.problem();
+  SmoothState state;
+  state.context = &context;
+  state.best_x = x0;
+  Eigen::VectorXd sq;
+  problem.Terms(x0, &sq);
+  state.best_merit = sq.maxCoeff();
+  // tau as a fraction of the current largest term: 1 is close to a (weighted) mean, 0.01 is
+  // within a few percent of the max.
+  state.tau = std::max(tau_ratio * state.best_merit, 1e-14);
+  std::ostringstream stage;
+  stage << "smooth tau=" << tau_ratio << "*max";
+  state.stage = stage.str();
+  std::vector<double> x(x0.data(), x0.data() + x0.size());
+  const std::string status = Minimize(state, x, evaluations, context.options().tolerance);
+  return Finish(context, state, x0, status, "smooth stage done");
+}
+
+BackendResult RunCorrespondenceLbfgs(BackendContext& context, const Eigen::VectorXd& x0,
+                                     int evaluations) {
+  SmoothState state;
+  state.context = &context;
+  state.correspondence = true;
+  state.best_x = x0;
+  state.stage = "correspondence least squares";
+  std::string status;
+  // A failed line search (NLopt's generic failure, e.g. after a first step far into the
+  // coupling's saturation) restarts LBFGS from the best point, while evaluations remain.
+  for (int restart = 0; restart < 4 && state.evaluations < evaluations; ++restart) {
+    std::vector<double> x(state.best_x.data(), state.best_x.data() + state.best_x.size());
+    const int before = state.evaluations;
+    status = Minimize(state, x, evaluations - state.evaluations, 1e-9);
+    if (status.rfind("NLopt failure", 0) != 0 || state.evaluations - before < 2) break;
+  }
+  return Finish(context, state, x0, status, "correspondence stage done");
 }
 
 }  // namespace sddt::solvers

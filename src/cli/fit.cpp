@@ -26,7 +26,8 @@ struct FitCliOptions {
   std::string sketch, output, summary_path, depth_mode = "plane", solver = "default";
   FitOptions fit;
   double max_gap = 0.05;
-  bool json = false, quiet = false, no_phases = false, no_coarse_to_fine = false, strict = false;
+  bool json = false, quiet = false, no_phases = false, no_coarse_to_fine = false, strict = false,
+       no_correspondence = false;
   CLI::Option* blocks_option = nullptr;
 };
 
@@ -60,7 +61,7 @@ Command SetupFit(CLI::App& app) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   sub->add_option("--max-iterations", o->fit.max_iterations,
-                  "Iteration (evaluation) budget; 0: the solver's default")
+                  "Evaluation budget of the whole staged fit; 0: the solver's default")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_option("--samples", o->fit.sketch_samples,
@@ -74,6 +75,9 @@ Command SetupFit(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--no-coarse-to-fine", o->no_coarse_to_fine,
                 "Fit the sketch itself from the start (no blurred first stages)");
+  sub->add_flag("--no-correspondence", o->no_correspondence,
+                "Skip the first stages that fit F by least squares to the sketch in arc-length "
+                "order (they keep narrow channels and thin lobes from folding)");
   sub->add_flag("--no-phases", o->no_phases,
                 "Re-assign sketch phases to the nearest cycle sample instead of optimising them");
   sub->add_option("--max-gap", o->max_gap, "Largest closing gap, as a fraction of the perimeter")
@@ -112,6 +116,7 @@ Command SetupFit(CLI::App& app) {
             }
             options.phase_variables = !o->no_phases;
             if (o->no_coarse_to_fine) options.coarse_to_fine.clear();
+            if (o->no_correspondence) options.correspondence_blur.clear();
             // An explicit block count is used as given.
             if (o->blocks_option->count() > 0) options.grow_with_complexity = false;
             std::string why;

@@ -128,4 +128,58 @@ Eigen::Matrix2Xd Transformed(const Eigen::Matrix2Xd& points, double s,
 
 Eigen::Matrix2Xd Reversed(const Eigen::Matrix2Xd& points) { return points.rowwise().reverse(); }
 
+namespace {
+
+// The closed polygon through `corners` with each side subdivided into pieces about `spacing` long.
+Eigen::Matrix2Xd Subdivided(const std::vector<Eigen::Vector2d>& corners, double spacing) {
+  std::vector<Eigen::Vector2d> points;
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    const Eigen::Vector2d& a = corners[i];
+    const Eigen::Vector2d& b = corners[(i + 1) % corners.size()];
+    const int pieces = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spacing)));
+    for (int k = 0; k < pieces; ++k) points.push_back(a + (b - a) * (double(k) / pieces));
+  }
+  Eigen::Matrix2Xd out(2, static_cast<Eigen::Index>(points.size()));
+  for (std::size_t k = 0; k < points.size(); ++k) out.col(static_cast<Eigen::Index>(k)) = points[k];
+  return out;
+}
+
+}  // namespace
+
+Eigen::Matrix2Xd NarrowChannelC(double channel_fraction, double spacing) {
+  const double outer = 1.0, inner = 0.5;
+  const double half = 0.5 * channel_fraction * 2.0 * std::sqrt(2.0) * outer;
+  const double a_out = std::asin(half / outer), a_in = std::asin(half / inner);
+  std::vector<Eigen::Vector2d> corners;
+  // Outer arc ccw from the channel's upper wall round to its lower wall.
+  const int outer_pieces = static_cast<int>(std::ceil(2.0 * kPi * outer / spacing));
+  for (int k = 0; k <= outer_pieces; ++k) {
+    const double t = a_out + (2.0 * kPi - 2.0 * a_out) * k / outer_pieces;
+    corners.emplace_back(outer * std::cos(t), outer * std::sin(t));
+  }
+  // The lower wall in to the hole, the hole's rim clockwise, the upper wall out.
+  const int inner_pieces = static_cast<int>(std::ceil(2.0 * kPi * inner / spacing));
+  for (int k = 0; k <= inner_pieces; ++k) {
+    const double t = (2.0 * kPi - a_in) - (2.0 * kPi - 2.0 * a_in) * k / inner_pieces;
+    corners.emplace_back(inner * std::cos(t), inner * std::sin(t));
+  }
+  return Subdivided(corners, spacing);
+}
+
+Eigen::Matrix2Xd Comb(int teeth, double tooth_width, double tooth_length, double spacing) {
+  const double bar = 0.2;
+  const double gap = (1.0 - teeth * tooth_width) / std::max(1, teeth - 1);
+  std::vector<Eigen::Vector2d> corners = {{0.0, 0.0}, {1.0, 0.0}};
+  for (int k = 0; k < teeth; ++k) {
+    const double right = 1.0 - k * (tooth_width + gap), left = right - tooth_width;
+    corners.emplace_back(right, bar + tooth_length);
+    corners.emplace_back(left, bar + tooth_length);
+    if (k + 1 < teeth) {
+      corners.emplace_back(left, bar);
+      corners.emplace_back(left - gap, bar);
+    }
+  }
+  return Subdivided(corners, spacing);
+}
+
 }  // namespace sddt::testing

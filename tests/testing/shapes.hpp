@@ -41,6 +41,16 @@ inline constexpr int kTouchingLoopSegment = 0;  // the segment it touches
 // inside r = 1 and crosses the spiral's first turn near angle 0.24 rad.
 Eigen::Matrix2Xd SpiralCrossingChord(int n);
 
+// A "C": the annulus between radii 1 and 0.5 about the origin with a straight channel along +x
+// of the given width (a fraction of the bounding-box diagonal 2 sqrt 2) cut from the outside to
+// the hole, so the outside reaches the hole through it. Points about `spacing` apart, ccw.
+Eigen::Matrix2Xd NarrowChannelC(double channel_fraction, double spacing = 0.01);
+
+// A comb: a bar [0, 1] x [0, 0.2] with `teeth` teeth of width `tooth_width` and length
+// `tooth_length` rising from it, evenly spread, the outer ones flush with the bar's ends.
+// Points about `spacing` apart along every side, ccw.
+Eigen::Matrix2Xd Comb(int teeth, double tooth_width, double tooth_length, double spacing = 0.01);
+
 // n distinct points on the segment from (0, 0) to (1, 0.5): no enclosed area.
 Eigen::Matrix2Xd CollinearPoints(int n);
 

@@ -66,19 +66,29 @@ struct FitOptions {
   int sketch_samples = 0;  // n: sketch points resampled by arc length; 0: from rho
   int cycle_samples = 0;   // m: base-cycle samples for the cycle -> sketch direction; 0: n
   bool grow_with_complexity = true;
-  // Coarse to fine: the first stages of the smooth surrogate fit the sketch blurred along its arc
-  // length by a Gaussian of these standard deviations (fractions of the perimeter, one per stage),
-  // so that the cycle finds the overall shape before it is drawn into narrow features; the later
-  // stages fit the sketch itself. Empty: the sketch itself throughout.
+  // The fit runs in stages, the same for every solver (solvers/staged_driver.hpp):
+  // Correspondence stages first: F is fitted by least squares to carry each sketch sample's
+  // arc-length phase on the base cycle onto the sample, held in that order, on the sketch blurred
+  // along its arc length by a Gaussian of these standard deviations (fractions of the perimeter,
+  // one stage each; 0: the sketch itself). Order along the curve is what keeps the cycle from
+  // folding over narrow channels and thin lobes (tangled fits). Empty: no such stages.
+  std::vector<double> correspondence_blur = {0.08, 0.04, 0.02, 0.01, 0.0};
+  int correspondence_evaluations = 100;  // per correspondence stage
+  // Coarse to fine: the first Hausdorff stages fit the sketch blurred by these standard deviations
+  // (fractions of the perimeter, one per stage), so that the cycle finds the overall shape before
+  // it is drawn into narrow features; the later stages fit the sketch itself. Empty: the sketch
+  // itself throughout.
   std::vector<double> coarse_to_fine = {0.02, 0.01, 0.005, 0.002};
-  // Exchange steps: between the smooth surrogate's stages, the worst points of the whole learned
-  // cycle that no cycle sample sees join the cycle samples (up to m / 8 per stage, m in total).
+  // Exchange steps: between the Hausdorff stages, the worst points of the whole learned cycle that
+  // no cycle sample sees join the cycle samples (up to m / 8 per stage, m in total).
   bool exchange_cycle_samples = true;
   bool phase_variables = true;   // one base-cycle phase per sketch point
   double regularization = 1e-5;  // alpha of the identity regulariser (forward variant)
   int regularization_samples = 64;
   std::uint64_t seed = 0;
-  int max_iterations = 0;  // 0: the backend's own default
+  // Evaluation budget of the whole schedule (correspondence stages take at most a quarter);
+  // 0: each solver's own default.
+  int max_iterations = 0;
   double max_time_in_seconds = 120.0;
   double tolerance = 1e-6;       // relative, on the epigraph level / objective
   double mu = 1.0, alpha = 1.0;  // base system rates (model's base parameters)

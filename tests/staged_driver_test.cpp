@@ -1,0 +1,231 @@
+// The staged driver: its schedule, that every backend runs through its stages, that the
+// correspondence stages hold the phases and fit the sketch in order, and that sketches with a
+// narrow channel or thin lobes, which a Hausdorff objective alone folds over, fit well.
+#include "staged_driver.hpp"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "hausdorff_problem.hpp"
+#include "sddt/admissibility.hpp"
+#include "sddt/constants.hpp"
+#include "sddt/fit.hpp"
+#include "sddt/sketch.hpp"
+#include "testing/shapes.hpp"
+
+namespace sddt::solvers {
+namespace {
+
+using sddt::testing::Comb;
+using sddt::testing::Ellipse;
+using sddt::testing::NarrowChannelC;
+
+TEST(StagedDriver, ScheduleRunsCorrespondenceThenHausdorffStagesCoarseToFine) {
+  FitOptions options;
+  const StageBackend smooth = MakeStageBackend(Solver::kLbfgsSmooth);
+  const std::vector<FitStage> stages = MakeSchedule(options, smooth);
+  const std::size_t levels = options.correspondence_blur.size();
+  ASSERT_EQ(stages.size(), levels + std::max<std::size_t>(5, options.coarse_to_fine.size() + 1));
+  for (std::size_t i = 0; i < stages.size(); ++i) {
+    const bool correspondence = i < levels;
+    EXPECT_EQ(stages[i].kind == FitStage::Kind::kCorrespondence, correspondence) << i;
+    const double blur = correspondence ? options.correspondence_blur[i]
+                        : i - levels < options.coarse_to_fine.size()
+                            ? options.coarse_to_fine[i - levels]
+                            : 0.0;
+    EXPECT_EQ(stages[i].blur, blur) << i;
+    if (i > 0 && stages[i].kind == stages[i - 1].kind) {
+      EXPECT_LE(stages[i].blur, stages[i - 1].blur) << "coarse to fine, stage " << i;
+    }
+  }
+  // The temperature falls from about the mean to about the max.
+  EXPECT_DOUBLE_EQ(stages[levels].tau_ratio, 1.0);
+  EXPECT_DOUBLE_EQ(stages.back().tau_ratio, 0.01);
+  EXPECT_EQ(stages.back().blur, 0.0);
+
+  // An explicit budget covers the whole schedule.
+  options.max_iterations = 200;
+  int total = 0;
+  for (const FitStage& stage : MakeSchedule(options, smooth)) total += stage.evaluations;
+  EXPECT_LE(total, 200);
+  EXPECT_GE(total, 150);
+
+  // Without a temperature: one Hausdorff stage per blur and one on the sketch; none blurred
+  // and no correspondence when both lists are empty.
+  StageBackend plain = smooth;
+  plain.uses_temperature = false;
+  plain.default_evaluations = 0;
+  options.max_iterations = 0;
+  EXPECT_EQ(MakeSchedule(options, plain).size(), levels + options.coarse_to_fine.size() + 1);
+  options.correspondence_blur.clear();
+  options.coarse_to_fine.clear();
+  const std::vector<FitStage> bare = MakeSchedule(options, plain);
+  ASSERT_EQ(bare.size(), 1u);
+  EXPECT_EQ(bare[0].kind, FitStage::Kind::kHausdorff);
+  EXPECT_EQ(bare[0].blur, 0.0);
+  EXPECT_EQ(bare[0].evaluations, 0);  // the solver's own stopping rules
+}
+
+TEST(StagedDriver, EveryBackendsLogShowsTheDriversStages) {
+  for (Solver solver : AllSolvers()) {
+    if (!IsAvailable(solver)) continue;
+    FitOptions o;
+    o.solver = solver;
+    o.architecture.blocks = 2;
+    o.architecture.width = 6;
+    o.architecture.fourier_frequencies = 1;
+    o.grow_with_complexity = false;
+    o.sketch_samples = o.cycle_samples = 48;
+    o.regularization_samples = 8;
+    o.active_constraints = 16;
+    o.max_iterations = 60;
+    FitSummary summary;
+    Fit(SurfaceSketch::Prepare(Ellipse(2.0, 1.0, 80)), o, &summary);
+    ASSERT_TRUE(summary.IsSolutionUsable()) << ToString(solver) << summary.FullReport();
+    const StageBackend backend = MakeStageBackend(
+        solver == Solver::kSmoothIpopt || solver == Solver::kSmoothMma ? Solver::kLbfgsSmooth
+                                                                       : solver);
+    const int count = static_cast<int>(MakeSchedule(o, backend).size());
+    // Each stage leaves at least its closing row, in order.
+    int next = 1;
+    for (const FitIteration& row : summary.log) {
+      const std::string expected = "stage " + std::to_string(next) + "/" + std::to_string(count);
+      if (row.stage.rfind(expected, 0) == 0 && row.stage.find(": done") != std::string::npos) {
+        ++next;
+      }
+    }
+    EXPECT_EQ(next, count + 1) << ToString(solver) << ": stages seen in the log " << next - 1;
+    EXPECT_NE(summary.log.front().stage.find("correspondence blur 8%"), std::string::npos)
+        << ToString(solver) << ": " << summary.log.front().stage;
+    if (solver == Solver::kSmoothIpopt || solver == Solver::kSmoothMma) {
+      EXPECT_EQ(summary.log.back().stage.rfind("finish: ", 0), 0u) << summary.log.back().stage;
+    }
+  }
+}
+
+// Blurring cos(2 pi u) along the arc length by a Gaussian of standard deviation sigma (a
+// fraction of the period) scales it by exp(-2 pi^2 sigma^2): a circle shrinks by that factor,
+// at every sample count, and the samples keep their arc-length positions.
+TEST(StagedDriver, BlurredSketchOfACircleIsTheKnownSmallerCircle) {
+  const Eigen::Matrix2Xd circle = sddt::testing::Circle(2.0, 500);
+  for (const double sigma : {0.002, 0.02, 0.08}) {
+    for (const int n : {64, 100000}) {
+      Eigen::Matrix2Xd samples, dense;
+      BlurredSketch(circle, n, sigma, &samples, &dense);
+      ASSERT_EQ(samples.cols(), n);
+      const double expected = 2.0 * std::exp(-2.0 * kPi * kPi * sigma * sigma);
+      // The kernel is cut at 3 sigma: a few percent of the shrinkage.
+      const double tolerance = 0.03 * (2.0 - expected) + 1e-4;
+      const Eigen::VectorXd radii = samples.colwise().norm().transpose();
+      EXPECT_NEAR(radii.mean(), expected, tolerance) << sigma << " " << n;
+      EXPECT_LT(radii.maxCoeff() - radii.minCoeff(), 2e-5) << sigma << " " << n;
+      EXPECT_NEAR(std::atan2(samples(1, n / 4), samples(0, n / 4)), kPi / 2, 1e-3);
+      EXPECT_NEAR(dense.colwise().norm().mean(), expected, tolerance);
+    }
+  }
+}
+
+// A budget spent before the first stage leaves the start (the identity's circle): usable, not
+// converged, poor.
+TEST(StagedDriver, ABudgetSpentBeforeTheFirstStageReturnsTheStart) {
+  FitOptions o;
+  o.max_time_in_seconds = 1e-9;
+  FitSummary summary;
+  const Model model = Fit(SurfaceSketch::Prepare(Ellipse(2.0, 1.0, 80)), o, &summary);
+  EXPECT_EQ(summary.termination, FitTermination::kNoConvergence) << summary.FullReport();
+  EXPECT_TRUE(summary.IsSolutionUsable());
+  EXPECT_EQ(summary.verdict, FitVerdict::kPoor);
+  EXPECT_TRUE(model.parameters.allFinite());
+  EXPECT_NE(summary.message.find("before the first stage"), std::string::npos) << summary.message;
+}
+
+// The correspondence least squares moves only theta, and carries each base-cycle phase onto its
+// own sketch sample: on an ellipse drawn from the phases' start, close to exactly.
+TEST(StagedDriver, CorrespondenceStageHoldsThePhasesAndFitsInOrder) {
+  const Eigen::Matrix2Xd ellipse = Ellipse(1.6, 0.6, 400);
+  const Eigen::Matrix2Xd sketch = ToNormalised(NormaliseSketch(ellipse), ellipse);
+  ProblemSetup setup;
+  setup.sketch_samples = ResampleByArcLength(sketch, 128);
+  setup.initial_phases.resize(128);
+  for (int k = 0; k < 128; ++k) setup.initial_phases[k] = kTwoPi * k / 128;
+  setup.sketch_polyline = sketch;
+  setup.cycle_samples = 128;
+  InnArchitecture architecture = FitOptions::DefaultArchitecture();
+  architecture.blocks = 4;
+  HausdorffProblem problem(setup, architecture);
+  const Eigen::VectorXd x0 =
+      problem.InitialVariables(CouplingInn(architecture, 0).parameters());
+  FitOptions options;
+  std::vector<FitIteration> log;
+  BackendContext context(options, problem, BackendContext::Clock::now(), 60.0, &log);
+  const BackendResult result = RunCorrespondenceLbfgs(context, x0, 300);
+  ASSERT_NE(result.termination, FitTermination::kFailure) << result.message;
+  const int p = problem.num_parameters();
+  EXPECT_EQ(result.x.tail(result.x.size() - p), x0.tail(x0.size() - p));
+  EXPECT_NE(result.x.head(p), x0.head(p));
+  Eigen::VectorXd before, after;
+  problem.Terms(x0, &before);
+  problem.Terms(result.x, &after);
+  EXPECT_LT(after.head(128).mean(), 1e-2 * before.head(128).mean()) << result.backend_status;
+  // Each sample is matched by its own phase, not merely near the curve.
+  EXPECT_LT(after.head(128).maxCoeff(), 1e-3);
+}
+
+// The correspondence objective is the weighted objective with weights 1/n on the sketch terms,
+// and its theta gradient matches central differences.
+TEST(StagedDriver, CorrespondenceGradientMatchesFiniteDifferences) {
+  const Eigen::Matrix2Xd sketch = Ellipse(1.4, 0.7, 64);
+  ProblemSetup setup;
+  setup.sketch_samples = sketch;
+  setup.initial_phases.resize(64);
+  for (int k = 0; k < 64; ++k) setup.initial_phases[k] = kTwoPi * k / 64 + 0.1;
+  setup.sketch_polyline = sketch;
+  setup.cycle_samples = 32;
+  setup.regularization_samples = Ellipse(0.5, 0.5, 9);
+  setup.regularization = 0.3;
+  InnArchitecture architecture = FitOptions::DefaultArchitecture();
+  architecture.blocks = 2;
+  architecture.width = 5;
+  architecture.fourier_frequencies = 2;
+  HausdorffProblem problem(setup, architecture);
+  Eigen::VectorXd x = problem.InitialVariables(CouplingInn(architecture, 3).parameters());
+  const int p = problem.num_parameters();
+  for (int j = 0; j < p; ++j) x[j] += 0.05 * std::sin(1.7 * j + 0.3);  // away from the identity
+  Eigen::VectorXd sq, grad;
+  const double value = problem.CorrespondenceGradient(x, &sq, &grad);
+  ASSERT_EQ(grad.size(), p);
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(problem.num_terms()), all_sq, all_grad;
+  w.head(64).setConstant(1.0 / 64);
+  EXPECT_NEAR(value, problem.WeightedGradient(x, w, &all_sq, &all_grad), 1e-12);
+  EXPECT_LT((grad - all_grad.head(p)).norm(), 1e-10 * (1.0 + grad.norm()));
+  const double h = 1e-6;
+  for (int j = 0; j < p; j += std::max(1, p / 40)) {
+    Eigen::VectorXd up = x, down = x, unused_sq, unused_grad;
+    up[j] += h;
+    down[j] -= h;
+    const double fd = (problem.CorrespondenceGradient(up, &unused_sq, &unused_grad) -
+                       problem.CorrespondenceGradient(down, &unused_sq, &unused_grad)) /
+                      (2 * h);
+    EXPECT_NEAR(grad[j], fd, 1e-6 * (1.0 + std::abs(fd))) << "parameter " << j;
+  }
+}
+
+// The class of tangled fits: a channel 3 % of the diagonal wide into a C's hole, and a
+// comb of thin teeth. The default pipeline fits both with H <= 0.01 of the diagonal, a cycle as
+// long as the sketch (within 10 %) and a well-conditioned F: verdict good.
+TEST(StagedDriver, NarrowChannelAndThinLobesFitWithoutFolding) {
+  for (const auto& [name, sketch] : {std::pair{"narrow channel", NarrowChannelC(0.03)},
+                                     std::pair{"comb", Comb(4, 0.08, 0.6)}}) {
+    FitSummary summary;
+    Fit(SurfaceSketch::Prepare(sketch), FitOptions(), &summary);
+    EXPECT_EQ(summary.verdict, FitVerdict::kGood) << name << "\n" << summary.FullReport();
+    EXPECT_LE(summary.hausdorff_normalised, 0.01) << name;
+    EXPECT_NEAR(summary.length_ratio, 1.0, 0.1) << name;
+  }
+}
+
+}  // namespace
+}  // namespace sddt::solvers
