@@ -5,6 +5,8 @@
 // full summary).
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -26,7 +28,8 @@ struct FitCliOptions {
   std::string sketch, output, summary_path, depth_mode = "plane", solver = "default";
   FitOptions fit;
   double max_gap = 0.05;
-  bool json = false, quiet = false, no_phases = false, no_coarse_to_fine = false, strict = false;
+  bool json = false, quiet = false, no_phases = false, no_coarse_to_fine = false, strict = false,
+       no_correspondence = false;
   CLI::Option* blocks_option = nullptr;
 };
 
@@ -59,11 +62,13 @@ Command SetupFit(CLI::App& app) {
   sub->add_option("--seed", o->fit.seed, "Seed of the initial weights")
       ->transform(AnyInteger<std::uint64_t>())
       ->capture_default_str();
-  sub->add_option("--max-time", o->fit.max_time_in_seconds, "Wall-time budget in seconds")
-      ->check(CLI::PositiveNumber)
+  sub->add_option("--max-time", o->fit.max_time_in_seconds,
+                  "Wall-time budget in seconds for reading, validating and fitting the sketch "
+                  "(the learned cycle's evaluation and the model's writing follow it)")
+      ->transform(PositiveNumber())
       ->capture_default_str();
   sub->add_option("--max-iterations", o->fit.max_iterations,
-                  "Iteration (evaluation) budget; 0: the solver's default")
+                  "Evaluation budget of the whole staged fit; 0: the solver's default")
       ->transform(IntegerIn(0, std::numeric_limits<int>::max()))
       ->capture_default_str();
   sub->add_option("--samples", o->fit.sketch_samples,
@@ -77,6 +82,9 @@ Command SetupFit(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--no-coarse-to-fine", o->no_coarse_to_fine,
                 "Fit the sketch itself from the start (no blurred first stages)");
+  sub->add_flag("--no-correspondence", o->no_correspondence,
+                "Skip the first stages that fit F by least squares to the sketch in arc-length "
+                "order (they keep narrow channels and thin lobes from folding)");
   sub->add_flag("--no-phases", o->no_phases,
                 "Re-assign sketch phases to the nearest cycle sample instead of optimising them");
   sub->add_option("--max-gap", o->max_gap, "Largest closing gap, as a fraction of the perimeter")
@@ -96,6 +104,7 @@ Command SetupFit(CLI::App& app) {
   sub->add_flag("--json", o->json, "Print the full summary as JSON");
   sub->add_flag("-q,--quiet", o->quiet, "No progress output");
   return {sub, [o]() {
+            const auto command_start = std::chrono::steady_clock::now();
             const SketchInput input = LoadSketchInput(o->sketch, ParseDepthMode(o->depth_mode));
             AdmissibilityOptions admissibility;
             admissibility.max_gap_fraction = o->max_gap;
@@ -116,6 +125,7 @@ Command SetupFit(CLI::App& app) {
             }
             options.phase_variables = !o->no_phases;
             if (o->no_coarse_to_fine) options.coarse_to_fine.clear();
+            if (o->no_correspondence) options.correspondence_blur.clear();
             // An explicit block count is used as given.
             if (o->blocks_option->count() > 0) options.grow_with_complexity = false;
             std::string why;
@@ -151,6 +161,12 @@ Command SetupFit(CLI::App& app) {
                 return CallbackReturn::kContinue;
               };
             }
+            // --max-time counts from the start of the command: reading and validating a large
+            // sketch come out of the fit's budget.
+            const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                               command_start)
+                                     .count();
+            options.max_time_in_seconds = std::max(1e-3, o->fit.max_time_in_seconds - spent);
             FitSummary summary;
             Model model = Fit(surface_sketch, options, &summary);
             if (!o->quiet && tty) std::cerr << "\n";

@@ -63,7 +63,7 @@ Command SetupSketch(CLI::App& app) {
           ->capture_default_str(),
       {"sketch.csv", "model.json", "overlay.png"});
   sub->add_option("--max-time", o->window.fit.max_time_in_seconds, "Fit time budget, seconds")
-      ->check(CLI::PositiveNumber)
+      ->transform(PositiveNumber())
       ->capture_default_str();
   sub->add_option("--solver", o->solver, "Fit solver, one of: " + AvailableSolverNames())
       ->capture_default_str();
