@@ -103,7 +103,7 @@ cli::Command SetupBench(CLI::App& app) {
       ->transform(cli::IntegerIn(1, 1000))
       ->capture_default_str();
   sub->add_option("--max-time", o->max_time, "Wall-time budget per fit, seconds")
-      ->transform(PositiveNumber())
+      ->transform(cli::PositiveNumber())
       ->capture_default_str();
   sub->add_option("--shard", o->shard,
                   "Run only the pairs whose 0-based index in (shape, method, seed) order is "
