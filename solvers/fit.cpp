@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "backend.hpp"
+#include "epigraph.hpp"
 #include "staged_driver.hpp"
 #include "hausdorff_problem.hpp"
 #include "sddt/admissibility.hpp"
@@ -343,21 +344,28 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
   const int direction = SignedArea(polyline) >= 0.0 ? +1 : -1;
 
   const FitSize sizing = ChooseFitSize(polyline, options);
-  // Growing the blocks can pass the parameter limit; and the dense constraint Jacobian (up to
-  // n + 2 m rows of P doubles) must fit in memory: both checked in 64 bits before allocating.
+  // Growing the blocks can pass the parameter limit; and the epigraph backends' dense Jacobian of
+  // their live rows (at most max_live_factor * active_constraints of the n + 2 m terms, P doubles
+  // each) must fit in memory: both checked in 64 bits before allocating. The smooth surrogate and
+  // Adam keep only vectors of P.
   if (!sizing.architecture.IsValid(&why)) throw InputError("fit: sized architecture: " + why);
+  const bool epigraph = options.solver != Solver::kDefault &&
+                        options.solver != Solver::kLbfgsSmooth && options.solver != Solver::kAdam;
   constexpr std::int64_t kMaxJacobianBytes = std::int64_t{4} << 30;
+  const std::int64_t rows =
+      std::min<std::int64_t>(sizing.sketch_samples + 2 * std::int64_t{sizing.cycle_samples},
+                             solvers::EpigraphDriverOptions().max_live_factor *
+                                 std::int64_t{std::max(1, options.active_constraints)});
   const std::int64_t jacobian_bytes =
-      (sizing.sketch_samples + 2 * std::int64_t{sizing.cycle_samples}) *
-      sizing.architecture.NumParameters() * std::int64_t{sizeof(double)};
-  if (jacobian_bytes > kMaxJacobianBytes) {
-    throw InputError("fit: " + std::to_string(sizing.architecture.NumParameters()) +
-                     " parameters with " + std::to_string(sizing.sketch_samples) + " + 2 x " +
-                     std::to_string(sizing.cycle_samples) +
-                     " samples need a constraint Jacobian of " +
+      rows * sizing.architecture.NumParameters() * std::int64_t{sizeof(double)};
+  if (epigraph && jacobian_bytes > kMaxJacobianBytes) {
+    throw InputError("fit: " + std::string(ToString(options.solver)) + " with " +
+                     std::to_string(sizing.architecture.NumParameters()) + " parameters and " +
+                     std::to_string(rows) + " live constraint rows needs a constraint Jacobian of " +
                      std::to_string(jacobian_bytes >> 20) + " MiB; at most " +
                      std::to_string(kMaxJacobianBytes >> 20) +
-                     " MiB are allowed: use a smaller network or fewer samples");
+                     " MiB are allowed: use a smaller network, fewer active constraints or the "
+                     "default solver");
   }
   s.architecture = sizing.architecture.Describe();
   s.num_parameters = static_cast<int>(sizing.architecture.NumParameters());  // <= kMaxParameters

@@ -254,7 +254,9 @@ TEST_F(CliCore, HostileModelsExitOneQuicklyAndWriteNothing) {
 // constraint Jacobian is refused before anything is allocated (64-bit size, a stated bound).
 TEST_F(CliCore, FitRefusesANetworkPastTheMemoryBound) {
   const std::string sketch = std::string(SDDT_SOURCE_DIR) + "/datasets/silhouettes/star.csv";
-  const Result r = Run("fit '" + sketch + "' --width 512 --depth 2 -q -o '" + Path("m.json") + "'");
+  // The epigraph backends' dense live-row Jacobian (3 x 160 rows of 4.3 million doubles).
+  const Result r = Run("fit '" + sketch + "' --solver ipopt --width 512 --depth 2 -q -o '" +
+                       Path("m.json") + "'");
   EXPECT_EQ(r.code, 1) << r.out << r.err;
   EXPECT_NE(r.err.find("4333600 parameters"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("at most 4096 MiB"), std::string::npos) << r.err;
