@@ -246,6 +246,16 @@ void HausdorffProblem::SetTargets(const Eigen::Matrix2Xd& samples,
   sketch_distance_ = PolylineDistance(polyline);
 }
 
+bool HausdorffProblem::CycleIsInvertible(const Eigen::VectorXd& x, int samples,
+                                         std::string* why) const {
+  SetTheta(x);
+  Eigen::Matrix2Xd y(2, samples);
+  for (int j = 0; j < samples; ++j) y.col(j) = Circle(kTwoPi * j / samples);
+  const ImageCheck check = CheckImages(inn_, y, inn_.Forward(y));
+  if (!check.ok() && why) *why = check.reason;
+  return check.ok();
+}
+
 Eigen::Matrix2Xd HausdorffProblem::LearnedCycle(const Eigen::VectorXd& x, int n) const {
   SetTheta(x);
   Eigen::Matrix2Xd y(2, n);

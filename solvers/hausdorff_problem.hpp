@@ -14,6 +14,7 @@
 // The epigraph program is: min t + alpha reg(theta) s.t. term_k(x) <= t for every k.
 #include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -94,6 +95,9 @@ class HausdorffProblem {
   void SetTargets(const Eigen::Matrix2Xd& samples, const Eigen::Matrix2Xd& polyline);
   const Eigen::Matrix2Xd& targets() const { return targets_; }
 
+  // Whether F at x is invertible in double precision on `samples` equal phases of the base cycle
+  // (sddt::CheckImages: the check a model file must pass when read); else why not.
+  bool CycleIsInvertible(const Eigen::VectorXd& x, int samples, std::string* why) const;
   // The learned cycle F(C) at n equal phases (normalised units).
   Eigen::Matrix2Xd LearnedCycle(const Eigen::VectorXd& x, int n) const;
   // Exact Hausdorff distance (normalised units) between the learned cycle and the sketch polyline.

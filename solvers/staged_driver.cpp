@@ -245,6 +245,15 @@ BackendResult RunStaged(BackendContext& context, const Eigen::VectorXd& x0,
     result.function_evaluations += outcome.function_evaluations;
     result.jacobian_evaluations += outcome.jacobian_evaluations;
     result.backend_status = prefix.str() + ": " + outcome.backend_status;
+    // A stage whose network stops being invertible in double precision on the cycle (a folded,
+    // degenerate map: no model file could hold it) is rejected like a failed one. 1 024 phases
+    // include the 64 a model reader checks.
+    std::string degenerate;
+    if (outcome.termination != FitTermination::kFailure &&
+        !problem.CycleIsInvertible(outcome.x, 1024, &degenerate)) {
+      outcome.termination = FitTermination::kFailure;
+      outcome.message = "rejected: " + degenerate;
+    }
     if (outcome.termination == FitTermination::kFailure) {
       failed_stage = true;
       result.message = prefix.str() + " failed (" + outcome.message + "); continued from its start";

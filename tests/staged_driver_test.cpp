@@ -128,6 +128,44 @@ TEST(StagedDriver, BlurredSketchOfACircleIsTheKnownSmallerCircle) {
   }
 }
 
+// A stage that leaves F non-invertible in double precision on the cycle (what a degenerate,
+// folded map does; no model file could hold it) is rejected: the driver keeps where it was.
+TEST(StagedDriver, AStageThatBreaksInvertibilityIsRejected) {
+  const Eigen::Matrix2Xd sketch = Ellipse(1.4, 0.7, 64);
+  ProblemSetup setup;
+  setup.sketch_samples = sketch;
+  setup.initial_phases.resize(64);
+  for (int k = 0; k < 64; ++k) setup.initial_phases[k] = kTwoPi * k / 64;
+  setup.sketch_polyline = sketch;
+  setup.cycle_samples = 32;
+  const InnArchitecture architecture = FitOptions::DefaultArchitecture();
+  HausdorffProblem problem(setup, architecture);
+  const Eigen::VectorXd x0 = problem.InitialVariables(CouplingInn(architecture, 0).parameters());
+  std::string why;
+  ASSERT_TRUE(problem.CycleIsInvertible(x0, 1024, &why)) << why;
+  StageBackend wild;
+  wild.name = "wild";
+  wild.run = [&](BackendContext&, const FitStage&, const Eigen::VectorXd& x) {
+    BackendResult r;
+    r.x = x;
+    r.x.head(problem.num_parameters()).setConstant(40.0);  // every scale saturated
+    r.termination = FitTermination::kConvergence;
+    return r;
+  };
+  ASSERT_FALSE(problem.CycleIsInvertible(wild.run(*static_cast<BackendContext*>(nullptr),
+                                                  FitStage(), x0)
+                                             .x,
+                                         1024, &why));
+  FitOptions options;
+  options.correspondence_blur.clear();
+  std::vector<FitIteration> log;
+  BackendContext context(options, problem, BackendContext::Clock::now(), 60.0, &log);
+  const BackendResult result = RunStaged(context, x0, wild);
+  EXPECT_EQ(result.x, x0);
+  EXPECT_EQ(result.termination, FitTermination::kFailure);
+  EXPECT_NE(result.message.find("rejected"), std::string::npos) << result.message;
+}
+
 // A budget spent before the first stage leaves the start (the identity's circle): usable, not
 // converged, poor.
 TEST(StagedDriver, ABudgetSpentBeforeTheFirstStageReturnsTheStart) {
