@@ -257,6 +257,11 @@ BackendResult RunStaged(BackendContext& context, const Eigen::VectorXd& x0,
     if (outcome.termination == FitTermination::kFailure) {
       failed_stage = true;
       result.message = prefix.str() + " failed (" + outcome.message + "); continued from its start";
+      if (!context.TimeUp()) {  // the log says so too, at the point the next stage starts from
+        Eigen::VectorXd terms;
+        problem.Terms(x, &terms);
+        context.Report("failed, skipped: " + outcome.message, terms.maxCoeff(), terms.maxCoeff());
+      }
       continue;
     }
     x = outcome.x;
