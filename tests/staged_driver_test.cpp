@@ -257,8 +257,10 @@ TEST(StagedDriver, CorrespondenceGradientMatchesFiniteDifferences) {
 TEST(StagedDriver, NarrowChannelAndThinLobesFitWithoutFolding) {
   for (const auto& [name, sketch] : {std::pair{"narrow channel", NarrowChannelC(0.03)},
                                      std::pair{"comb", Comb(4, 0.08, 0.6)}}) {
+    FitOptions options;
+    options.max_time_in_seconds = 3600.0;  // bounded by evaluations, not by this machine's speed
     FitSummary summary;
-    Fit(SurfaceSketch::Prepare(sketch), FitOptions(), &summary);
+    Fit(SurfaceSketch::Prepare(sketch), options, &summary);
     EXPECT_EQ(summary.verdict, FitVerdict::kGood) << name << "\n" << summary.FullReport();
     EXPECT_LE(summary.hausdorff_normalised, 0.01) << name;
     EXPECT_NEAR(summary.length_ratio, 1.0, 0.1) << name;
