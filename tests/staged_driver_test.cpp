@@ -152,14 +152,11 @@ TEST(StagedDriver, AStageThatBreaksInvertibilityIsRejected) {
     r.termination = FitTermination::kConvergence;
     return r;
   };
-  ASSERT_FALSE(problem.CycleIsInvertible(wild.run(*static_cast<BackendContext*>(nullptr),
-                                                  FitStage(), x0)
-                                             .x,
-                                         1024, &why));
   FitOptions options;
   options.correspondence_blur.clear();
   std::vector<FitIteration> log;
   BackendContext context(options, problem, BackendContext::Clock::now(), 60.0, &log);
+  ASSERT_FALSE(problem.CycleIsInvertible(wild.run(context, FitStage(), x0).x, 1024, &why));
   const BackendResult result = RunStaged(context, x0, wild);
   EXPECT_EQ(result.x, x0);
   EXPECT_EQ(result.termination, FitTermination::kFailure);
