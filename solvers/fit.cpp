@@ -11,7 +11,6 @@
 
 #include "backend.hpp"
 #include "epigraph.hpp"
-#include "staged_driver.hpp"
 #include "hausdorff_problem.hpp"
 #include "sddt/admissibility.hpp"
 #include "sddt/constants.hpp"
@@ -19,6 +18,7 @@
 #include "sddt/evaluation.hpp"
 #include "sddt/polyline_distance.hpp"
 #include "sddt/sketch.hpp"
+#include "staged_driver.hpp"
 
 namespace sddt {
 namespace {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <sstream>
 
 #include "adam/adam.hpp"
@@ -56,12 +57,13 @@ BackendResult RunCorrespondence(BackendContext& context, const Eigen::VectorXd& 
 }
 
 // One stage of an epigraph backend or Adam: the backend's own solve under the stage's budget.
-StageBackend WholeProgram(std::string name, int default_evaluations,
-                          BackendResult (*run)(BackendContext&, const Eigen::VectorXd&)) {
+StageBackend WholeProgram(
+    std::string name, int default_evaluations,
+    std::function<BackendResult(BackendContext&, const Eigen::VectorXd&)> run) {
   StageBackend backend;
   backend.name = std::move(name);
   backend.default_evaluations = default_evaluations;
-  backend.run = [run](BackendContext& context, const FitStage& stage, const Eigen::VectorXd& x) {
+  backend.run = [run = std::move(run)](BackendContext& context, const FitStage& stage, const Eigen::VectorXd& x) {
     FitOptions options = context.options();
     options.max_iterations = stage.evaluations;
     BackendContext staged(context, options);
@@ -69,6 +71,18 @@ StageBackend WholeProgram(std::string name, int default_evaluations,
   };
   return backend;
 }
+
+#if defined(SDDT_WITH_NLOPT)
+// An NLopt epigraph algorithm; each refuses a problem too large for it before any stage runs.
+StageBackend NloptProgram(const std::string& algorithm) {
+  StageBackend backend =
+      WholeProgram("nlopt-" + algorithm, 0, [algorithm](BackendContext& c, const Eigen::VectorXd& x) {
+        return RunNlopt(c, x, algorithm);
+      });
+  backend.check = [algorithm](const HausdorffProblem& p) { CheckNloptProblemSize(p, algorithm); };
+  return backend;
+}
+#endif
 
 }  // namespace
 
@@ -90,26 +104,13 @@ StageBackend MakeStageBackend(Solver solver) {
 #endif
 #if defined(SDDT_WITH_NLOPT)
     case Solver::kNloptMma:
-      return WholeProgram("nlopt-mma", 0,
-                          [](BackendContext& c, const Eigen::VectorXd& x) {
-                            return RunNlopt(c, x, "mma");
-                          });
+      return NloptProgram("mma");
     case Solver::kNloptCcsaq:
-      return WholeProgram("nlopt-ccsaq", 0, [](BackendContext& c, const Eigen::VectorXd& x) {
-        return RunNlopt(c, x, "ccsaq");
-      });
-    case Solver::kNloptSlsqp: {
-      StageBackend slsqp =
-          WholeProgram("nlopt-slsqp", 0, [](BackendContext& c, const Eigen::VectorXd& x) {
-            return RunNlopt(c, x, "slsqp");
-          });
-      slsqp.check = [](const HausdorffProblem& p) { CheckNloptProblemSize(p, "slsqp"); };
-      return slsqp;
-    }
+      return NloptProgram("ccsaq");
+    case Solver::kNloptSlsqp:
+      return NloptProgram("slsqp");
     case Solver::kNloptAuglag:
-      return WholeProgram("nlopt-auglag", 0, [](BackendContext& c, const Eigen::VectorXd& x) {
-        return RunNlopt(c, x, "auglag");
-      });
+      return NloptProgram("auglag");
     case Solver::kDefault:
     case Solver::kLbfgsSmooth: {
       StageBackend smooth;
