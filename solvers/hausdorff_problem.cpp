@@ -84,11 +84,10 @@ double HausdorffProblem::WeightedGradient(const Eigen::VectorXd& x, const Weighi
                                           Eigen::VectorXd* sq, Eigen::VectorXd* grad) const {
   SetTheta(x);
   const int n = num_sketch_terms(), m = num_cycle_terms();
-  const int r = static_cast<int>(setup_.regularization_samples.cols());
-  const bool regularize = setup_.regularization > 0.0 && r > 0;
-  Eigen::Matrix2Xd y(2, n + m + (regularize ? r : 0));
+  const int r = RegularizationColumns();
+  Eigen::Matrix2Xd y(2, n + m + r);
   y.leftCols(n + m) = BasePoints(x, nullptr);
-  if (regularize) y.rightCols(r) = setup_.regularization_samples;
+  y.rightCols(r) = setup_.regularization_samples.leftCols(r);
   const Eigen::Matrix2Xd images = inn_.Forward(y, nullptr, nullptr, &tape_);
 
   sq->resize(n + m);
@@ -104,11 +103,7 @@ double HausdorffProblem::WeightedGradient(const Eigen::VectorXd& x, const Weighi
   Eigen::Matrix2Xd g = Eigen::Matrix2Xd::Zero(2, y.cols());
   g.leftCols(n) = 2.0 * diff * w.head(n).asDiagonal();
   g.middleCols(n, m) = 2.0 * (images.middleCols(n, m) - closest) * w.tail(m).asDiagonal();
-  if (regularize) {
-    const Eigen::Matrix2Xd offset = images.rightCols(r) - setup_.regularization_samples;
-    value += setup_.regularization * offset.squaredNorm() / r;
-    g.rightCols(r) = (2.0 * setup_.regularization / r) * offset;
-  }
+  value += RegularizationPart(images, &g);
   Eigen::VectorXd grad_theta;
   Eigen::Matrix2Xd grad_y;
   inn_.Backward(tape_, g, &grad_theta, setup_.phase_variables ? &grad_y : nullptr);
@@ -123,26 +118,35 @@ double HausdorffProblem::WeightedGradient(const Eigen::VectorXd& x, const Weighi
   return value;
 }
 
+int HausdorffProblem::RegularizationColumns() const {
+  const int r = static_cast<int>(setup_.regularization_samples.cols());
+  return setup_.regularization > 0.0 ? r : 0;
+}
+
+double HausdorffProblem::RegularizationPart(const Eigen::Matrix2Xd& images,
+                                            Eigen::Matrix2Xd* g) const {
+  const int r = RegularizationColumns();
+  if (r == 0) return 0.0;
+  const Eigen::Matrix2Xd offset = images.rightCols(r) - setup_.regularization_samples;
+  g->rightCols(r) = (2.0 * setup_.regularization / r) * offset;
+  return setup_.regularization * offset.squaredNorm() / r;
+}
+
 double HausdorffProblem::CorrespondenceGradient(const Eigen::VectorXd& x, Eigen::VectorXd* sq,
                                                 Eigen::VectorXd* grad_theta) const {
   SetTheta(x);
   const int n = num_sketch_terms();
-  const int r = static_cast<int>(setup_.regularization_samples.cols());
-  const bool regularize = setup_.regularization > 0.0 && r > 0;
-  Eigen::Matrix2Xd y(2, n + (regularize ? r : 0));
+  const int r = RegularizationColumns();
+  Eigen::Matrix2Xd y(2, n + r);
   for (int k = 0; k < n; ++k) y.col(k) = Circle(Phase(x, k));
-  if (regularize) y.rightCols(r) = setup_.regularization_samples;
+  y.rightCols(r) = setup_.regularization_samples.leftCols(r);
   const Eigen::Matrix2Xd images = inn_.Forward(y, nullptr, nullptr, &tape_);
   const Eigen::Matrix2Xd diff = images.leftCols(n) - targets_;
   *sq = diff.colwise().squaredNorm().transpose();
   double value = sq->mean();
   Eigen::Matrix2Xd g(2, y.cols());
   g.leftCols(n) = (2.0 / n) * diff;
-  if (regularize) {
-    const Eigen::Matrix2Xd offset = images.rightCols(r) - setup_.regularization_samples;
-    value += setup_.regularization * offset.squaredNorm() / r;
-    g.rightCols(r) = (2.0 * setup_.regularization / r) * offset;
-  }
+  value += RegularizationPart(images, &g);
   inn_.Backward(tape_, g, grad_theta);
   return value;
 }

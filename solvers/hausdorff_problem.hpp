@@ -104,6 +104,11 @@ class HausdorffProblem {
   HausdorffResult ExactHausdorff(const Eigen::VectorXd& x) const;
 
  private:
+  // Columns a batched pass gives the regulariser's samples (its last ones; 0 when it is off).
+  int RegularizationColumns() const;
+  // alpha reg(theta) from the last RegularizationColumns() images of a batched pass, its
+  // cotangents written into the same columns of g.
+  double RegularizationPart(const Eigen::Matrix2Xd& images, Eigen::Matrix2Xd* g) const;
   // Base-cycle points of the given terms at x.
   Eigen::Matrix2Xd BasePoints(const Eigen::VectorXd& x, const std::vector<int>* terms) const;
   void SetTheta(const Eigen::VectorXd& x) const;
