@@ -310,10 +310,12 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
   for (int k = 0; k < m; ++k) p.col(k) = points.col(kept[static_cast<size_t>(k)]);
   report.points = m;
 
-  std::vector<std::pair<double, double>> sorted;
-  for (int k = 0; k < m; ++k) sorted.emplace_back(p(0, k), p(1, k));
-  std::sort(sorted.begin(), sorted.end());
-  const int distinct = static_cast<int>(std::unique(sorted.begin(), sorted.end()) - sorted.begin());
+  // Distinct points, counted only up to min_points (what the check needs): a sort of every point
+  // cost a tenth of validating a million-point sketch.
+  std::set<std::pair<double, double>> seen;
+  for (int k = 0; k < m && static_cast<int>(seen.size()) < options.min_points; ++k)
+    seen.emplace(p(0, k), p(1, k));
+  const int distinct = static_cast<int>(seen.size());
 
   report.perimeter = Perimeter(p);
   const double signed_area = SignedArea(p);

@@ -23,6 +23,8 @@ const char* Noun(InputFileKind kind) {
       return "camera file";
     case InputFileKind::kImage:
       return "image file";
+    case InputFileKind::kTable:
+      return "table file";
   }
   return "file";
 }

@@ -364,4 +364,44 @@ HausdorffResult HausdorffPolylines(const Eigen::Matrix2Xd& a_closed,
                  SupToPolyline(b_closed, to_a, tolerance));
 }
 
+Eigen::Matrix2Xd SimplifyClosedPolyline(const Eigen::Matrix2Xd& closed, double tolerance) {
+  if (!(tolerance >= 0.0) || !std::isfinite(tolerance)) {
+    throw InputError("SimplifyClosedPolyline: tolerance must be >= 0 and finite");
+  }
+  const Eigen::Index n = closed.cols();
+  if (n < 4) return closed;
+  std::vector<char> keep(static_cast<size_t>(n), 0);
+  // Vertex index n stands for vertex 0 again (the closing run ends there).
+  auto at = [&](Eigen::Index i) { return closed.col(i % n); };
+  std::vector<std::pair<Eigen::Index, Eigen::Index>> stack;
+  for (Eigen::Index first = 0; first < n; first += kSimplifyRun) {
+    const Eigen::Index last = std::min(first + kSimplifyRun, n);
+    keep[static_cast<size_t>(first)] = 1;
+    stack.assign(1, {first, last});
+    while (!stack.empty()) {
+      const auto [a, b] = stack.back();
+      stack.pop_back();
+      double worst = -1.0;
+      Eigen::Index split = -1;
+      for (Eigen::Index i = a + 1; i < b; ++i) {
+        const double d = PointSegmentDistance(at(i), at(a), at(b), nullptr);
+        if (d > worst) {
+          worst = d;
+          split = i;
+        }
+      }
+      if (split < 0 || worst <= tolerance) continue;
+      keep[static_cast<size_t>(split)] = 1;
+      stack.push_back({a, split});
+      stack.push_back({split, b});
+    }
+  }
+  const Eigen::Index kept = std::count(keep.begin(), keep.end(), char{1});
+  if (kept < 3) return closed;
+  Eigen::Matrix2Xd simplified(2, kept);
+  for (Eigen::Index i = 0, k = 0; i < n; ++i)
+    if (keep[static_cast<size_t>(i)]) simplified.col(k++) = closed.col(i);
+  return simplified;
+}
+
 }  // namespace sddt

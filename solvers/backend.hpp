@@ -27,7 +27,8 @@ class BackendContext {
         deadline_(start + std::chrono::duration_cast<Clock::duration>(
                               std::chrono::duration<double>(time_budget_in_seconds))),
         log_(log),
-        stopped_by_user_(std::make_shared<bool>(false)) {}
+        stopped_by_user_(std::make_shared<bool>(false)),
+        reserve_seconds_(std::make_shared<double>(0.0)) {}
   // The same budget, log and stop flag under other options: what one stage of the staged driver
   // gives its backend (e.g. that stage's iteration budget).
   BackendContext(const BackendContext& parent, const FitOptions& options)
@@ -37,7 +38,8 @@ class BackendContext {
         deadline_(parent.deadline_),
         log_(parent.log_),
         stage_prefix_(parent.stage_prefix_),
-        stopped_by_user_(parent.stopped_by_user_) {}
+        stopped_by_user_(parent.stopped_by_user_),
+        reserve_seconds_(parent.reserve_seconds_) {}
 
   const FitOptions& options() const { return options_; }
   HausdorffProblem& problem() { return problem_; }
@@ -47,8 +49,20 @@ class BackendContext {
   double RemainingSeconds() const {
     return std::chrono::duration<double>(deadline_ - Clock::now()).count();
   }
-  // Every backend polls this: the time budget ran out, or the progress callback asked to stop.
-  bool TimeUp() const { return *stopped_by_user_ || Clock::now() >= deadline_; }
+  // Every backend polls this: the progress callback asked to stop, or the time budget has run
+  // out, or has less left than the last evaluation took (NoteEvaluationSeconds): --max-time is
+  // then kept by not starting an evaluation that could not finish inside it (about a second at
+  // n = 100 000), not only by stopping after it.
+  bool TimeUp() const {
+    return *stopped_by_user_ ||
+           Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                              std::chrono::duration<double>(*reserve_seconds_)) >=
+               deadline_;
+  }
+  // How long a full evaluation took, the reserve TimeUp keeps (shared with the stages' contexts).
+  void NoteEvaluationSeconds(double seconds) {
+    if (seconds >= 0.0 && std::isfinite(seconds)) *reserve_seconds_ = seconds;
+  }
   bool StoppedByUser() const { return *stopped_by_user_; }
   // The staged driver's name for the current stage, put before every log row's own stage word
   // (e.g. "stage 3/10 blur 2%: ipopt round 4 (160 live)").
@@ -74,6 +88,7 @@ class BackendContext {
   std::vector<FitIteration>* log_;
   std::string stage_prefix_;
   std::shared_ptr<bool> stopped_by_user_;  // shared with the stages' contexts
+  std::shared_ptr<double> reserve_seconds_;  // likewise
 };
 
 struct BackendResult {

@@ -171,12 +171,17 @@ CycleEvaluation EvaluateCycle(const Model& model, const Eigen::Matrix2Xd& sketch
   CouplingInn inn(model.architecture);
   inn.set_parameters(model.parameters);
   // A polyline within a quarter of the tolerance of the learned cycle (adaptively bisected where
-  // the cycle bends), and the polyline-to-polyline distance exact to another quarter.
+  // the cycle bends), the polyline-to-polyline distance exact to another quarter, and a sketch of
+  // more than kDenseSketchVertices simplified to within a third quarter (so that the cost follows
+  // the sketch's detail, not its point count).
   const double scale = model.normalisation.scale > 0 ? model.normalisation.scale : 1.0;
   Eigen::Matrix2Xd cycle = SampleImageOfCircle(inn, model.base.centre, model.base.radius,
                                                0.25 * tolerance / scale);
   cycle = FromNormalised(model.normalisation, cycle);
-  const HausdorffResult previous = HausdorffPolylines(sketch, cycle, 0.25 * tolerance);
+  const HausdorffResult previous = HausdorffPolylines(
+      sketch.cols() > kDenseSketchVertices ? SimplifyClosedPolyline(sketch, 0.25 * tolerance)
+                                           : sketch,
+      cycle, 0.25 * tolerance);
   e.cycle_samples = static_cast<int>(cycle.cols());
   e.hausdorff = previous.value;
   e.sketch_to_cycle = previous.a_to_b;

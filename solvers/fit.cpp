@@ -13,6 +13,7 @@
 #include "epigraph.hpp"
 #include "hausdorff_problem.hpp"
 #include "sddt/admissibility.hpp"
+#include "sddt/base_system.hpp"
 #include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 #include "sddt/evaluation.hpp"
@@ -207,7 +208,11 @@ bool FitOptions::IsValid(std::string* why) const {
   if (max_iterations < 0) return fail("max_iterations must be >= 0");
   if (!(max_time_in_seconds > 0.0)) return fail("max_time_in_seconds must be > 0");
   if (!(tolerance > 0.0) || tolerance >= 1.0) return fail("tolerance must be in (0, 1)");
-  if (!(mu > 0.0) || !(alpha > 0.0)) return fail("mu and alpha must be > 0");
+  // The range a model file holds (BaseSystemParams), checked before the fit rather than after it.
+  if (!(mu >= BaseSystemParams::kMinRate && mu <= BaseSystemParams::kMaxRate) ||
+      !(alpha >= BaseSystemParams::kMinRate && alpha <= BaseSystemParams::kMaxRate))
+    return fail("mu and alpha must be in [" + ShortestNumber(BaseSystemParams::kMinRate) + ", " +
+                ShortestNumber(BaseSystemParams::kMaxRate) + "]");
   if (active_constraints < 1) return fail("active_constraints must be >= 1");
   std::string verdict_why;
   if (!verdict.IsValid(&verdict_why)) return fail("verdict: " + verdict_why);
@@ -380,7 +385,12 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
   solvers::ProblemSetup setup;
   setup.sketch_samples = ResampleByArcLength(polyline, sized.sketch_samples);
   setup.initial_phases = InitialPhases(setup.sketch_samples, direction);
-  setup.sketch_polyline = polyline;
+  // A sketch far denser than the samples resolve (a 2-million-point trace) would make every
+  // distance query and the AABB tree's build pay for vertices that change nothing.
+  setup.sketch_polyline =
+      polyline.cols() > kDenseSketchVertices
+          ? SimplifyClosedPolyline(polyline, 1e-6 * BoundingBoxDiagonal(polyline))
+          : polyline;
   setup.cycle_samples = sized.cycle_samples;
   setup.phase_variables = options.phase_variables;
   const double reach = setup.sketch_samples.colwise().norm().maxCoeff();

@@ -8,6 +8,7 @@
 
 #include "adam/adam.hpp"
 #include "sddt/baselines.hpp"
+#include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 #include "sddt/evaluation.hpp"
 #include "sddt/fit.hpp"
@@ -61,6 +62,24 @@ TEST(BaseCircle, EllipseOptimumBeatsTheStartAndMatchesTheAnalyticAnswer) {
   // The model is the base system around that circle: its cycle has the same H.
   const CycleEvaluation e = EvaluateCycle(BaseSystemModel(r), sketch);
   EXPECT_NEAR(e.hausdorff, r.hausdorff, 1e-4);
+}
+
+// A sketch of more than kDenseSketchVertices points is simplified before the exact H, within the
+// evaluation's tolerance: concentric circle r = 1.5 and ellipse 2 x 1 are 0.5 apart both ways.
+TEST(EvaluateCycle, DenseSketchKeepsTheExactAnswer) {
+  const Eigen::Vector2d centre(1.0, 2.0);
+  const Eigen::Matrix2Xd dense = testing::Ellipse(2.0, 1.0, 200000, 0.0, centre);
+  ASSERT_GT(dense.cols(), kDenseSketchVertices);
+  BaseCircleResult circle;
+  circle.centre = centre;
+  circle.radius = 1.5;
+  const CycleEvaluation e = EvaluateCycle(BaseSystemModel(circle), dense);
+  const double tolerance = 1e-6 * e.bbox_diagonal;
+  EXPECT_NEAR(e.hausdorff, 0.5, tolerance);
+  EXPECT_NEAR(e.sketch_to_cycle, 0.5, tolerance);
+  EXPECT_NEAR(e.cycle_to_sketch, 0.5, tolerance);
+  // The ellipse's perimeter is 9.6884482205477 (the complete elliptic integral).
+  EXPECT_NEAR(e.length_ratio, kTwoPi * 1.5 / 9.6884482205477, 1e-4);
 }
 
 TEST(BaseCircle, ScaleInvariant) {

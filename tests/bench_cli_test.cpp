@@ -205,6 +205,12 @@ TEST_F(BenchCli, BadInputExitsWithAMessage) {
   r = Run("bench '" + Path("nowhere") + "' --solvers lbfgs-smooth" + out);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("manifest.csv"), std::string::npos) << r.err;
+  // The manifest and a results file go through the one bounded reader: a directory is named.
+  fs::create_directories(Path("odd") + "/manifest.csv");
+  r = Run("bench '" + Path("odd") + "' --solvers lbfgs-smooth" + out);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("manifest.csv: is a directory, not a table file"), std::string::npos)
+      << r.err;
   r = Run("bench " + Data() + " --solvers lbfgs-smooth --shapes unicorn" + out);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("unicorn"), std::string::npos) << r.err;

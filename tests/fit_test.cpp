@@ -203,6 +203,23 @@ TEST(Fit, RejectsCoarseToFineBlursOutsideTheirRange) {
   EXPECT_FALSE(o.IsValid(&why));
 }
 
+// The base system's rates are checked against what a model file holds before any fit runs.
+TEST(Fit, RejectsBaseRatesAModelCannotHold) {
+  FitOptions o;
+  std::string why;
+  o.mu = 1e4;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("mu and alpha must be in [0.001, 1000]"), std::string::npos) << why;
+  o.mu = 1.0;
+  o.alpha = 1e-4;
+  EXPECT_FALSE(o.IsValid(&why));
+  o.alpha = 1e3;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  FitSummary summary;
+  o.alpha = std::nan("");
+  EXPECT_THROW(FitPoints(Ellipse(2.0, 1.0, 50), o, &summary), InputError);
+}
+
 // The coarse-to-fine start and the plain one both fit a smooth shape; the blurred targets are
 // gone at the end (the reported H is against the sketch itself, as an independent evaluation
 // confirms in ReachSmallHausdorffDistances).

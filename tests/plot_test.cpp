@@ -437,6 +437,22 @@ TEST_F(PlotFiles, PngRoundTripIsExact) {
   EXPECT_EQ(back.bgr, plot.image.bgr);
   EXPECT_THROW(ReadImage(Path("missing.png")), InputError);
   EXPECT_THROW(WriteImage(plot.image, Path("no/such/dir/a.png")), InputError);
+  // The extension is the file name's: a dot in a directory's name is not one (PNG by default).
+  std::filesystem::create_directories(Path("figures.d"));
+  WriteImage(plot.image, Path("figures.d/cycle"));
+  EXPECT_EQ(ReadImage(Path("figures.d/cycle")).bgr, plot.image.bgr);
+}
+
+// A sheet larger than an image sddt reads back is refused before anything is drawn or written.
+TEST_F(PlotFiles, GalleryRefusesASheetOfTooManyPixels) {
+  SaveModel(PerturbedModel(), Path("m.json"));
+  WriteSketchCsv(TargetEllipse(), Path("s.csv"));
+  std::string pairs;
+  for (int i = 0; i < 17; ++i) pairs += " " + Path("m.json") + " " + Path("s.csv");
+  // 17 tiles of 4000 px in one row: 68000 x 4000 = 2.72e8 pixels, above 2^28.
+  EXPECT_EQ(Run("gallery" + pairs + " --columns 17 --tile 4000 -o " + Path("g.png")), 2);
+  EXPECT_NE(Err().find("more than 268435456 pixels"), std::string::npos) << Err();
+  EXPECT_FALSE(std::filesystem::exists(Path("g.png")));
 }
 
 // The gallery tiles each pair's cycles figure in reading order: tile i is, pixel for pixel, the

@@ -205,5 +205,77 @@ TEST(Hausdorff, PointsToPolyline) {
   EXPECT_GE(off.b_to_a + 1e-9, DenseDirected(e, pts, 50) - 1e-15);
 }
 
+// Every vertex of `simplified` is a vertex of `closed`, in the same order, starting at the first.
+bool Same(const Eigen::Matrix2Xd& a, const Eigen::Matrix2Xd& b) {
+  return a.cols() == b.cols() && a == b;
+}
+
+bool IsOrderedSubset(const Eigen::Matrix2Xd& simplified, const Eigen::Matrix2Xd& closed) {
+  Eigen::Index j = 0;
+  for (Eigen::Index i = 0; i < simplified.cols(); ++i, ++j) {
+    while (j < closed.cols() && closed.col(j) != simplified.col(i)) ++j;
+    if (j == closed.cols()) return false;
+  }
+  return simplified.col(0) == closed.col(0);
+}
+
+TEST(SimplifyClosedPolyline, StaysWithinTheToleranceBothWays) {
+  // A dense five-lobed curve with fine ripples: detail at every scale the tolerances cut at.
+  const int n = 60000;
+  Eigen::Matrix2Xd dense(2, n);
+  for (int i = 0; i < n; ++i) {
+    const double t = 2.0 * kPi * i / n;
+    const double r = 1.0 + 0.3 * std::cos(5 * t) + 0.002 * std::sin(97 * t);
+    dense.col(i) << r * std::cos(t), r * std::sin(t);
+  }
+  Eigen::Index previous = n + 1;
+  for (const double tolerance : {1e-6, 1e-4, 1e-2}) {
+    const Eigen::Matrix2Xd s = SimplifyClosedPolyline(dense, tolerance);
+    EXPECT_TRUE(IsOrderedSubset(s, dense)) << tolerance;
+    EXPECT_LT(s.cols(), previous) << tolerance;  // a coarser tolerance keeps fewer vertices
+    previous = s.cols();
+    const HausdorffResult h = HausdorffPolylines(s, dense, 1e-9);
+    EXPECT_LE(h.value, tolerance + 1e-9) << tolerance;
+    // And it is not simply the input: most vertices go even at the finest tolerance.
+    EXPECT_LT(s.cols(), n / 4) << tolerance;
+  }
+  // At 1e-2 the ripples (amplitude 2e-3) are gone but the lobes stay.
+  const Eigen::Matrix2Xd coarse = SimplifyClosedPolyline(dense, 1e-2);
+  EXPECT_GT(coarse.cols(), 10);
+  EXPECT_LT(coarse.cols(), 200);
+}
+
+TEST(SimplifyClosedPolyline, KeepsAVertexThatOvershootsItsChord) {
+  // The stroke runs out to (2, 0) and back to (1, 0) along the same line: on the chord's line
+  // but 1 away from the chord segment, so it must stay.
+  Eigen::Matrix2Xd p(2, 6);
+  p << 0, 1, 2, 1, 1, 0,  //
+      0, 0, 0, 0, 1, 1;
+  const Eigen::Matrix2Xd s = SimplifyClosedPolyline(p, 0.1);
+  bool kept = false;
+  for (Eigen::Index i = 0; i < s.cols(); ++i) kept |= s.col(i) == Eigen::Vector2d(2, 0);
+  EXPECT_TRUE(kept);
+  EXPECT_LE(HausdorffPolylines(s, p, 1e-12).value, 0.1);
+  EXPECT_TRUE(IsOrderedSubset(s, p));
+}
+
+TEST(SimplifyClosedPolyline, SmallInputAndBadTolerance) {
+  const Eigen::Matrix2Xd square = testing::Ellipse(1.0, 1.0, 4);
+  // Corners farther than the tolerance from every chord all stay.
+  EXPECT_TRUE(Same(SimplifyClosedPolyline(square, 0.5), square));
+  const Eigen::Matrix2Xd triangle = testing::Ellipse(1.0, 1.0, 3);
+  EXPECT_TRUE(Same(SimplifyClosedPolyline(triangle, 10.0), triangle));
+  // A tolerance that would leave fewer than 3 vertices leaves the input as it is.
+  const Eigen::Matrix2Xd circle = testing::Circle(1.0, 100);
+  EXPECT_TRUE(Same(SimplifyClosedPolyline(circle, 100.0), circle));
+  // Exactly collinear intermediate points go at tolerance 0; corners stay.
+  Eigen::Matrix2Xd square8(2, 8);
+  square8 << 0, 1, 2, 2, 2, 1, 0, 0,  //
+      0, 0, 0, 1, 2, 2, 2, 1;
+  EXPECT_EQ(SimplifyClosedPolyline(square8, 0.0).cols(), 4);
+  EXPECT_THROW(SimplifyClosedPolyline(circle, -1.0), InputError);
+  EXPECT_THROW(SimplifyClosedPolyline(circle, std::nan("")), InputError);
+}
+
 }  // namespace
 }  // namespace sddt

@@ -177,6 +177,43 @@ TEST(StagedDriver, ABudgetSpentBeforeTheFirstStageReturnsTheStart) {
   EXPECT_NE(summary.message.find("before the first stage"), std::string::npos) << summary.message;
 }
 
+// --max-time is kept by not starting an evaluation the remaining budget cannot hold: with the
+// last evaluation noted as longer than the whole budget, no stage starts.
+TEST(StagedDriver, NoStageStartsAnEvaluationTheBudgetCannotHold) {
+  const Eigen::Matrix2Xd sketch = Ellipse(1.4, 0.7, 64);
+  ProblemSetup setup;
+  setup.sketch_samples = sketch;
+  setup.initial_phases.resize(64);
+  for (int k = 0; k < 64; ++k) setup.initial_phases[k] = kTwoPi * k / 64;
+  setup.sketch_polyline = sketch;
+  setup.cycle_samples = 32;
+  const InnArchitecture architecture = FitOptions::DefaultArchitecture();
+  HausdorffProblem problem(setup, architecture);
+  const Eigen::VectorXd x0 = problem.InitialVariables(CouplingInn(architecture, 0).parameters());
+  FitOptions options;
+  std::vector<FitIteration> log;
+  BackendContext context(options, problem, BackendContext::Clock::now(), 3600.0, &log);
+  EXPECT_FALSE(context.TimeUp());
+  BackendContext stage(context, options);
+  stage.NoteEvaluationSeconds(3601.0);  // shared with the parent, like the stop flag
+  EXPECT_TRUE(context.TimeUp());
+  const BackendResult result = RunStaged(context, x0, MakeStageBackend(Solver::kDefault));
+  EXPECT_EQ(result.x, x0);
+  EXPECT_EQ(result.termination, FitTermination::kNoConvergence);
+  EXPECT_TRUE(log.empty());
+  stage.NoteEvaluationSeconds(0.0);
+  EXPECT_FALSE(context.TimeUp());
+  // Each evaluation notes its own time: a short stage leaves a reserve far below the budget.
+  options.correspondence_blur.clear();
+  options.coarse_to_fine.clear();
+  options.max_iterations = 8;
+  BackendContext fresh(options, problem, BackendContext::Clock::now(), 3600.0, &log);
+  const BackendResult ran = RunStaged(fresh, x0, MakeStageBackend(Solver::kDefault));
+  EXPECT_NE(ran.termination, FitTermination::kFailure) << ran.message;
+  EXPECT_GT(ran.function_evaluations, 0);
+  EXPECT_FALSE(fresh.TimeUp());
+}
+
 // The correspondence least squares moves only theta, and carries each base-cycle phase onto its
 // own sketch sample: on an ellipse drawn from the phases' start, close to exactly.
 TEST(StagedDriver, CorrespondenceStageHoldsThePhasesAndFitsInOrder) {

@@ -2,11 +2,12 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <set>
+#include <sstream>
 
 #include "csv.hpp"
 #include "sddt/error.hpp"
+#include "sddt/input_file.hpp"
 #include "sddt/sketch.hpp"
 
 namespace sddt::bench {
@@ -15,8 +16,8 @@ namespace fs = std::filesystem;
 
 std::vector<Shape> ReadDataset(const std::string& dir, const std::vector<std::string>& only) {
   const std::string manifest = (fs::path(dir) / "manifest.csv").string();
-  std::ifstream in(manifest);
-  if (!in) throw InputError(manifest + ": cannot open the dataset manifest");
+  // The one bounded reader (256 MiB, directories and devices named as such).
+  std::istringstream in(ReadInputFile(manifest, InputFileKind::kTable));
   std::string line;
   if (!std::getline(in, line)) throw InputError(manifest + ":1: empty manifest");
   const std::vector<std::string> header = CsvSplit(line);

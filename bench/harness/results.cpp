@@ -4,13 +4,14 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
+#include <sstream>
 #include <utility>
 
 #include "csv.hpp"
 #include "sddt/atomic_file.hpp"
 #include "sddt/error.hpp"
+#include "sddt/input_file.hpp"
 #include "summary.hpp"
 
 namespace sddt::bench {
@@ -88,8 +89,8 @@ std::string CsvText(const std::vector<ResultRow>& rows) {
 
 std::vector<ResultRow> ReadResults(const std::string& path) {
   const std::vector<std::string>& columns = ResultColumns();
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the results file");
+  // The one bounded reader (256 MiB, directories and devices named as such).
+  std::istringstream in(ReadInputFile(path, InputFileKind::kTable));
   std::string line;
   if (!std::getline(in, line)) throw InputError(path + ":1: empty file, expected a header");
   const std::vector<std::string> header = CsvSplit(line);

@@ -34,8 +34,19 @@ struct CallbackData {
   throw nlopt::forced_stop();
 }
 
+// Checked on entry as well as after an evaluation: after a forced stop NLopt may call back
+// several times (a line search, the constraints) before it looks at the flag, and each of those
+// calls must not cost a full evaluation.
+void StopIfTimeUp(CallbackData* data) {
+  if (data->time_up || data->sub->context().TimeUp()) {
+    data->time_up = true;
+    Stop(data, nullptr);
+  }
+}
+
 double ObjectiveCallback(unsigned n, const double* x, double* grad, void* opaque) {
   auto* data = static_cast<CallbackData*>(opaque);
+  StopIfTimeUp(data);
   double value = 0.0;
   try {
     value = data->sub->Objective(x);
@@ -59,12 +70,17 @@ double ObjectiveCallback(unsigned n, const double* x, double* grad, void* opaque
 void ConstraintCallback(unsigned m, double* result, unsigned n, const double* x, double* grad,
                         void* opaque) {
   auto* data = static_cast<CallbackData*>(opaque);
+  StopIfTimeUp(data);
+  const auto started = BackendContext::Clock::now();
   try {
     data->sub->Constraints(x, result);
     if (grad) data->sub->DenseJacobianRowMajor(x, grad);
   } catch (const std::exception& e) {
     Stop(data, &e);
   }
+  // The constraints are the expensive evaluation (the objective is t).
+  data->sub->context().NoteEvaluationSeconds(
+      std::chrono::duration<double>(BackendContext::Clock::now() - started).count());
   for (unsigned r = 0; r < m; ++r) {
     if (!std::isfinite(result[r])) result[r] = HUGE_VAL;
   }

@@ -37,9 +37,13 @@ double SoftMax(const Eigen::VectorXd& sq, double tau, Eigen::VectorXd* weights) 
 
 double Objective(unsigned n, const double* x_raw, double* grad_raw, void* data) {
   auto* state = static_cast<SmoothState*>(data);
+  // After a forced stop, LBFGS's line search may still call back several times before it looks
+  // at the flag: those calls must not cost a full evaluation each (seconds at large n).
+  if (state->context->TimeUp()) throw nlopt::forced_stop();
   HausdorffProblem& problem = state->context->problem();
   const Eigen::Map<const Eigen::VectorXd> x(x_raw, n);
   const Eigen::VectorXd xv = x;
+  const auto started = BackendContext::Clock::now();
   const double tau = state->tau;
   const bool correspondence = state->correspondence;
   double value = 0.0;
@@ -55,6 +59,8 @@ double Objective(unsigned n, const double* x_raw, double* grad_raw, void* data) 
   }
   if (grad_raw) Eigen::Map<Eigen::VectorXd>(grad_raw, n) = state->grad;
   ++state->evaluations;
+  state->context->NoteEvaluationSeconds(
+      std::chrono::duration<double>(BackendContext::Clock::now() - started).count());
   const double max_term = state->sq.maxCoeff();
   // The smooth stages keep the point of the smallest max, the least squares that of the smallest
   // objective (LBFGS may end elsewhere, e.g. after a failed line search).

@@ -19,6 +19,7 @@
 #include "sketch_input.hpp"
 #include "sddt/admissibility.hpp"
 #include "sddt/fit.hpp"
+#include "sddt/polyline_distance.hpp"
 #include "sddt/sketch.hpp"
 
 namespace sddt::cli {
@@ -63,8 +64,13 @@ Command SetupFit(CLI::App& app) {
       ->transform(AnyInteger<std::uint64_t>())
       ->capture_default_str();
   sub->add_option("--max-time", o->fit.max_time_in_seconds,
-                  "Wall-time budget in seconds for reading, validating and fitting the sketch "
-                  "(the learned cycle's evaluation and the model's writing follow it)")
+                  "Wall-time budget in seconds, from the command's start: reading and "
+                  "validating the sketch (not interrupted; about 1.5 s per million points), then "
+                  "the fit, which starts no evaluation the rest of the budget cannot hold; the "
+                  "learned cycle's exact evaluation and the model's writing follow it (a "
+                  "fraction of a second: sketches of more than " +
+                      std::to_string(kDenseSketchVertices) +
+                      " points are first simplified to a millionth of their diagonal)")
       ->transform(PositiveNumber())
       ->capture_default_str();
   sub->add_option("--max-iterations", o->fit.max_iterations,

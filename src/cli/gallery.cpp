@@ -3,6 +3,7 @@
 // Hausdorff witnesses black), titled by the model's file name and its H as a percentage of the
 // bounding-box diagonal, tiled into one image: a dataset's fits at a glance.
 #include <algorithm>
+#include <cstdint>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -10,6 +11,7 @@
 #include "command.hpp"
 #include "sketch_input.hpp"
 #include "sddt/admissibility.hpp"
+#include "sddt/input_file.hpp"
 #include "sddt/plot.hpp"
 
 namespace sddt::cli {
@@ -41,6 +43,16 @@ Command SetupGallery(CLI::App& app) {
             const int count = static_cast<int>(o->pairs.size() / 2);
             const int columns = std::min(o->columns, count);
             const int rows = (count + columns - 1) / columns;
+            // In 64 bits, and no larger than an image sddt would read back.
+            const std::uint64_t pixels = std::uint64_t(columns) * std::uint64_t(o->tile) *
+                                         std::uint64_t(rows) * std::uint64_t(o->tile);
+            if (pixels > kMaxImagePixels) {
+              std::cerr << "sddt gallery: " << count << " tiles of " << o->tile << " px in "
+                        << columns << " columns make a " << columns * std::uint64_t(o->tile)
+                        << "x" << rows * std::uint64_t(o->tile) << " sheet, more than "
+                        << kMaxImagePixels << " pixels: use a smaller --tile or fewer pairs\n";
+              return static_cast<int>(kExitUsage);
+            }
             Image sheet(columns * o->tile, rows * o->tile);
             for (int i = 0; i < count; ++i) {
               const std::string& model_path = o->pairs[2 * i];

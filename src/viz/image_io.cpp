@@ -1,5 +1,6 @@
 // Image <-> cv::Mat, reading (through sddt::geometry's one image reader) and writing image files.
 #include <algorithm>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -57,8 +58,9 @@ Image ReadImage(const std::string& path) {
 
 void WriteImage(const Image& image, const std::string& path) {
   if (image.Empty()) throw InputError(path + ": refusing to write an empty image");
-  const std::size_t dot = path.find_last_of('.');
-  const std::string ext = dot == std::string::npos ? ".png" : path.substr(dot);
+  // The file name's extension only ("out.d/figure" has none): PNG when there is none.
+  std::string ext = std::filesystem::path(path).extension().string();
+  if (ext.empty()) ext = ".png";
   std::vector<unsigned char> bytes;
   try {
     if (!cv::imencode(ext, plot_internal::ToMat(image), bytes))

@@ -7,6 +7,7 @@
 //   sketch and scene files  256 MiB   (a 2-million-point CSV at full precision is ~80 MiB)
 //   camera files             16 MiB   (a calibration file is a few hundred bytes)
 //   image files             256 MiB, and at most kMaxImagePixels pixels once decoded
+//   tables (bench CSVs)     256 MiB
 // A regular file over its limit is refused before it is read; a pipe, FIFO or character device
 // (/dev/stdin, a shell's <(...)) is read up to the limit and refused past it, so `/dev/zero`
 // ends with an error instead of filling the memory. A directory is refused as such.
@@ -15,7 +16,8 @@
 
 namespace sddt {
 
-enum class InputFileKind { kSketch, kScene, kCamera, kImage };
+// kTable: the CSV tables of the bench harness (dataset manifests, results), 256 MiB.
+enum class InputFileKind { kSketch, kScene, kCamera, kImage, kTable };
 
 // Largest file of each kind, in bytes.
 std::uint64_t MaxInputFileBytes(InputFileKind kind);

@@ -92,4 +92,20 @@ HausdorffResult HausdorffPointsToPolyline(const Eigen::Matrix2Xd& points,
 HausdorffResult HausdorffPolylines(const Eigen::Matrix2Xd& a_closed,
                                    const Eigen::Matrix2Xd& b_closed, double tolerance);
 
+// A closed polyline through a subset of `closed`'s vertices, in order and starting at the first,
+// whose Hausdorff distance to `closed` is at most `tolerance` (>= 0): Douglas-Peucker with the
+// distance to the chord *segment* (with the distance to the chord's line, a vertex overshooting
+// the chord's end could be dropped), run on consecutive runs of at most kSimplifyRun vertices so
+// that a spiral-like input costs O(n kSimplifyRun), not O(n^2). Both directions hold: every vertex
+// left out lies within `tolerance` of its chord, and every point of a chord within `tolerance` of
+// the vertices it replaces. Returns `closed` when fewer than 3 vertices would remain.
+// Used on sketches far denser than a fit resolves, so that distance queries and the exact H stay
+// bounded in time and memory (kDenseSketchVertices).
+inline constexpr Eigen::Index kSimplifyRun = 512;
+Eigen::Matrix2Xd SimplifyClosedPolyline(const Eigen::Matrix2Xd& closed, double tolerance);
+// Sketches with more vertices than this are simplified (to a millionth of their bounding-box
+// diagonal) before the fit's distance queries and the exact evaluation; smaller ones are used as
+// given.
+inline constexpr Eigen::Index kDenseSketchVertices = 16384;
+
 }  // namespace sddt
