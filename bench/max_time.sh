@@ -10,7 +10,7 @@
 # OUT_DIR/machine.md. OUT_DIR defaults to bench/results/max_time.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-BUILD="${1:-$ROOT/build}"
+BUILD="$(cd "${1:-$ROOT/build}" && pwd)"
 OUT="${2:-$ROOT/bench/results/max_time}"
 SDDT="$BUILD/sddt"
 RUNS="${RUNS:-5}"
@@ -51,12 +51,13 @@ for run in $(seq 1 "$RUNS"); do
   for c in "${cases[@]}"; do
     key="$(echo "$c" | tr ' ' '_')"
     echo "max_time.sh: run $run/$RUNS: sddt fit $c --max-time $MAX_TIME" >&2
+    rm -f "$work/summary.json"
     # shellcheck disable=SC2086
     (cd "$work" && /usr/bin/time -f "%e %U %S %M" -o "$work/one.time" \
        "$SDDT" fit $c --max-time "$MAX_TIME" --quiet -o "$work/model.json" \
        --summary "$work/summary.json" >/dev/null 2>"$work/stderr") || true
     cat "$work/one.time" >>"$work/$key.times"
-    sed -n 's/.*"termination": *"\([A-Z_]*\)".*/\1/p' "$work/summary.json" | head -1 >"$work/$key.termination"
+    sed -n 's/.*"termination": *"\([A-Z_]*\)".*/\1/p' "$work/summary.json" 2>/dev/null | head -1 >"$work/$key.termination" || true
   done
 done
 for c in "${cases[@]}"; do
