@@ -130,7 +130,8 @@ TEST(StagedDriver, BlurredSketchOfACircleIsTheKnownSmallerCircle) {
 
 // A stage that leaves F non-invertible in double precision on the cycle (what a degenerate,
 // folded map does; no model file could hold it) is rejected: the driver keeps where it was.
-TEST(StagedDriver, AStageThatBreaksInvertibilityIsRejected) {
+// A 1.4 x 0.7 ellipse of 64 samples with uniform phases, 32 cycle samples.
+ProblemSetup SmallEllipseSetup() {
   const Eigen::Matrix2Xd sketch = Ellipse(1.4, 0.7, 64);
   ProblemSetup setup;
   setup.sketch_samples = sketch;
@@ -138,8 +139,12 @@ TEST(StagedDriver, AStageThatBreaksInvertibilityIsRejected) {
   for (int k = 0; k < 64; ++k) setup.initial_phases[k] = kTwoPi * k / 64;
   setup.sketch_polyline = sketch;
   setup.cycle_samples = 32;
+  return setup;
+}
+
+TEST(StagedDriver, AStageThatBreaksInvertibilityIsRejected) {
   const InnArchitecture architecture = FitOptions::DefaultArchitecture();
-  HausdorffProblem problem(setup, architecture);
+  HausdorffProblem problem(SmallEllipseSetup(), architecture);
   const Eigen::VectorXd x0 = problem.InitialVariables(CouplingInn(architecture, 0).parameters());
   std::string why;
   ASSERT_TRUE(problem.CycleIsInvertible(x0, 1024, &why)) << why;
@@ -180,15 +185,8 @@ TEST(StagedDriver, ABudgetSpentBeforeTheFirstStageReturnsTheStart) {
 // --max-time is kept by not starting an evaluation the remaining budget cannot hold: with the
 // last evaluation noted as longer than the whole budget, no stage starts.
 TEST(StagedDriver, NoStageStartsAnEvaluationTheBudgetCannotHold) {
-  const Eigen::Matrix2Xd sketch = Ellipse(1.4, 0.7, 64);
-  ProblemSetup setup;
-  setup.sketch_samples = sketch;
-  setup.initial_phases.resize(64);
-  for (int k = 0; k < 64; ++k) setup.initial_phases[k] = kTwoPi * k / 64;
-  setup.sketch_polyline = sketch;
-  setup.cycle_samples = 32;
   const InnArchitecture architecture = FitOptions::DefaultArchitecture();
-  HausdorffProblem problem(setup, architecture);
+  HausdorffProblem problem(SmallEllipseSetup(), architecture);
   const Eigen::VectorXd x0 = problem.InitialVariables(CouplingInn(architecture, 0).parameters());
   FitOptions options;
   std::vector<FitIteration> log;
