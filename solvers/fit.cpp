@@ -59,36 +59,11 @@ Eigen::VectorXd InitialPhases(const Eigen::Matrix2Xd& samples, int direction) {
   return phases;
 }
 
-// The staged driver with the solver's backend; smooth+ipopt and smooth+mma add an epigraph finish
-// on the sketch from where the smooth stages ended.
+// The staged driver with the solver's backend (smooth+ipopt and smooth+mma: the smooth stages
+// and a minimax finish on the sketch from where they ended).
 solvers::BackendResult RunBackend(Solver solver, solvers::BackendContext& context,
                                   const Eigen::VectorXd& x0) {
-  if (solver != Solver::kSmoothIpopt && solver != Solver::kSmoothMma) {
-    return solvers::RunStaged(context, x0, solvers::MakeStageBackend(solver));
-  }
-  solvers::BackendResult smooth =
-      solvers::RunStaged(context, x0, solvers::MakeStageBackend(Solver::kLbfgsSmooth));
-  if (smooth.termination == FitTermination::kFailure || context.TimeUp()) return smooth;
-  context.SetStagePrefix("finish");
-  solvers::BackendResult finish;
-#if defined(SDDT_WITH_IPOPT)
-  finish = solver == Solver::kSmoothIpopt ? solvers::RunIpopt(context, smooth.x)
-                                          : solvers::RunNlopt(context, smooth.x, "mma");
-#elif defined(SDDT_WITH_NLOPT)
-  finish = solvers::RunNlopt(context, smooth.x, "mma");
-#endif
-  context.SetStagePrefix("");
-  finish.iterations += smooth.iterations;
-  finish.function_evaluations += smooth.function_evaluations;
-  finish.jacobian_evaluations += smooth.jacobian_evaluations;
-  finish.backend_status = smooth.backend_status + "; finish: " + finish.backend_status;
-  if (finish.termination == FitTermination::kFailure) {
-    // A failed finish must not discard a usable smooth fit.
-    smooth.backend_status = finish.backend_status;
-    smooth.message = "epigraph finish failed (" + finish.message + "); smooth result kept";
-    return smooth;
-  }
-  return finish;
+  return solvers::RunStaged(context, x0, solvers::MakeStageBackend(solver));
 }
 
 }  // namespace

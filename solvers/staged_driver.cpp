@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <sstream>
 
 #include "adam/adam.hpp"
+#include "minimax_finish.hpp"
 #if defined(SDDT_WITH_NLOPT)
 #include "nlopt/nlopt_backend.hpp"
 #endif
@@ -82,9 +84,39 @@ StageBackend NloptProgram(const std::string& algorithm) {
   backend.check = [algorithm](const HausdorffProblem& p) { CheckNloptProblemSize(p, algorithm); };
   return backend;
 }
+
+// The smooth surrogate's stages at a falling temperature.
+StageBackend SmoothStages() {
+  StageBackend smooth;
+  smooth.name = "lbfgs-smooth";
+  smooth.uses_temperature = true;
+  smooth.default_evaluations = 1500;
+  smooth.run = [](BackendContext& context, const FitStage& stage, const Eigen::VectorXd& x) {
+    return RunSmoothStage(context, x, stage.tau_ratio, stage.evaluations);
+  };
+  return smooth;
+}
 #endif
 
 }  // namespace
+
+std::function<BackendResult(BackendContext&, const Eigen::VectorXd&)> MakeMinimaxFinish(
+    const std::string& dual_solver) {
+  std::shared_ptr<SimplexQpSolver> dual;
+#if defined(SDDT_WITH_IPOPT)
+  if (dual_solver == "ipopt") dual = MakeIpoptSimplexQpSolver();
+#endif
+#if defined(SDDT_WITH_NLOPT)
+  if (dual_solver != "ipopt") dual = MakeNloptSimplexQpSolver(dual_solver);
+#endif
+  if (!dual) {
+    throw InputError("fit: the minimax finish's dual solver '" + dual_solver +
+                     "' is not in this build");
+  }
+  return [dual](BackendContext& context, const Eigen::VectorXd& x) {
+    return RunMinimaxFinish(context, x, *dual);
+  };
+}
 
 std::string FitStage::Describe() const {
   if (kind == Kind::kCorrespondence) {
@@ -112,16 +144,22 @@ StageBackend MakeStageBackend(Solver solver) {
     case Solver::kNloptAuglag:
       return NloptProgram("auglag");
     case Solver::kDefault:
-    case Solver::kLbfgsSmooth: {
-      StageBackend smooth;
-      smooth.name = "lbfgs-smooth";
-      smooth.uses_temperature = true;
-      smooth.default_evaluations = 1500;
-      smooth.run = [](BackendContext& context, const FitStage& stage, const Eigen::VectorXd& x) {
-        return RunSmoothStage(context, x, stage.tau_ratio, stage.evaluations);
-      };
-      return smooth;
+    case Solver::kLbfgsSmooth:
+      return SmoothStages();
+    case Solver::kSmoothMma: {
+      StageBackend backend = SmoothStages();
+      backend.name = "smooth+mma";
+      backend.finish = MakeMinimaxFinish("mma");
+      return backend;
     }
+#if defined(SDDT_WITH_IPOPT)
+    case Solver::kSmoothIpopt: {
+      StageBackend backend = SmoothStages();
+      backend.name = "smooth+ipopt";
+      backend.finish = MakeMinimaxFinish("ipopt");
+      return backend;
+    }
+#endif
 #endif
     default:
       break;
@@ -281,6 +319,24 @@ BackendResult RunStaged(BackendContext& context, const Eigen::VectorXd& x0,
   context.SetStagePrefix("");
   if (current_blur != 0.0) {
     problem.SetTargets(problem.setup().sketch_samples, problem.setup().sketch_polyline);
+  }
+  if (backend.finish && solved && !context.TimeUp()) {
+    context.SetStagePrefix("finish");
+    BackendResult finish = backend.finish(context, x);
+    result.iterations += finish.iterations;
+    result.function_evaluations += finish.function_evaluations;
+    result.jacobian_evaluations += finish.jacobian_evaluations;
+    result.backend_status += "; finish: " + finish.backend_status;
+    if (finish.termination != FitTermination::kFailure && finish.x.size() == x.size()) {
+      x = finish.x;
+      result.message += "; " + finish.message;
+    } else {
+      result.message += "; finish failed (" + finish.message + "), the stages' result kept";
+    }
+    Eigen::VectorXd terms;
+    problem.Terms(x, &terms);
+    context.Report("done", terms.maxCoeff(), terms.maxCoeff());
+    context.SetStagePrefix("");
   }
   result.x = x;
   if (failed_stage && !solved) {

@@ -48,10 +48,20 @@ struct StageBackend {
   // Throws sddt::InputError when the backend refuses this problem (e.g. SLSQP above its size):
   // called before any stage runs. May be empty.
   std::function<void(const HausdorffProblem&)> check;
+  // Run once after the last stage, on the sketch, from the stages' result (log rows "finish: ...",
+  // the last "finish: done"): e.g. the minimax finish (minimax_finish.hpp). Empty: none. A finish
+  // that fails leaves the stages' result.
+  std::function<BackendResult(BackendContext&, const Eigen::VectorXd&)> finish;
 };
 
-// The backend of a solver (the single-program ones: not smooth+ipopt / smooth+mma). Throws
-// sddt::InputError when this build does not have it.
+// The minimax finish with the dual solved by Ipopt ("ipopt") or by an NLopt algorithm ("mma",
+// "ccsaq", "slsqp"), as a StageBackend::finish. Throws sddt::InputError when this build does not
+// have the solver.
+std::function<BackendResult(BackendContext&, const Eigen::VectorXd&)> MakeMinimaxFinish(
+    const std::string& dual_solver);
+
+// The backend of a solver (smooth+ipopt, smooth+mma and default: the smooth stages with a
+// finish). Throws sddt::InputError when this build does not have it.
 StageBackend MakeStageBackend(Solver solver);
 
 // The stages RunStaged runs for these options and this backend, with their budgets.

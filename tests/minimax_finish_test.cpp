@@ -1,0 +1,243 @@
+// The minimax finish: its dual subproblem against a direct solve of the primal, its solvers, and
+// that a finish never returns a worse exact Hausdorff distance than its start.
+#include "minimax_finish.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "hausdorff_problem.hpp"
+#include "sddt/admissibility.hpp"
+#include "sddt/constants.hpp"
+#include "sddt/error.hpp"
+#include "sddt/fit.hpp"
+#include "sddt/sketch.hpp"
+#include "staged_driver.hpp"
+#include "testing/shapes.hpp"
+
+namespace sddt::solvers {
+namespace {
+
+// A small random subproblem: L live rows in N variables, terms in [0.6, 1] (scaled: the largest
+// is about 1), a small regulariser gradient, a non-uniform metric.
+ProxLinearProblem RandomProblem(int L, int N, unsigned seed, double lambda) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  ProxLinearProblem p;
+  p.G = Eigen::MatrixXd::NullaryExpr(L, N, [&] { return u(rng); });
+  p.q = Eigen::VectorXd::NullaryExpr(L, [&] { return 0.8 + 0.2 * u(rng); });
+  p.r = Eigen::VectorXd::NullaryExpr(N, [&] { return 0.05 * u(rng); });
+  p.w = Eigen::VectorXd::NullaryExpr(N, [&] { return 1.5 + u(rng); });
+  p.lambda = lambda;
+  return p;
+}
+
+double PrimalObjective(const ProxLinearProblem& p, const Eigen::VectorXd& d) {
+  return p.Model(d) + 0.5 * p.lambda * d.dot(p.w.cwiseProduct(d));
+}
+
+// The primal min_{d, t} t + r.d + lambda/2 |d|^2_W s.t. q + G d <= t, solved directly: every
+// set S of active rows gives a linear KKT system (d = -W^-1 (G_S^T mu + r) / lambda,
+// q_S + G_S d = t, sum mu = 1); the solution is the one with mu >= 0 and every other row
+// satisfied. (t > 0 here: the bound t >= 0 is not active.)
+Eigen::VectorXd DirectSolve(const ProxLinearProblem& p) {
+  const int L = static_cast<int>(p.q.size());
+  const Eigen::VectorXd w_inv = p.w.cwiseInverse();
+  Eigen::VectorXd best;
+  double best_value = std::numeric_limits<double>::infinity();
+  for (int mask = 1; mask < (1 << L); ++mask) {
+    std::vector<int> S;
+    for (int k = 0; k < L; ++k) {
+      if (mask & (1 << k)) S.push_back(k);
+    }
+    const int s = static_cast<int>(S.size());
+    Eigen::MatrixXd GS(s, p.G.cols());
+    for (int i = 0; i < s; ++i) GS.row(i) = p.G.row(S[i]);
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(s + 1, s + 1);
+    Eigen::VectorXd rhs(s + 1);
+    A.topLeftCorner(s, s) = GS * w_inv.asDiagonal() * GS.transpose() / p.lambda;
+    A.topRightCorner(s, 1).setOnes();
+    A.bottomLeftCorner(1, s).setOnes();
+    for (int i = 0; i < s; ++i) rhs[i] = p.q[S[i]];
+    rhs.head(s) -= GS * w_inv.asDiagonal() * p.r / p.lambda;
+    rhs[s] = 1.0;
+    const Eigen::VectorXd sol = A.fullPivLu().solve(rhs);
+    if (!((A * sol - rhs).norm() < 1e-9)) continue;
+    if (sol.head(s).minCoeff() < -1e-12) continue;
+    const Eigen::VectorXd d = -w_inv.cwiseProduct(GS.transpose() * sol.head(s) + p.r) / p.lambda;
+    if ((p.q + p.G * d).maxCoeff() > sol[s] + 1e-9) continue;
+    const double value = PrimalObjective(p, d);
+    if (value < best_value) {
+      best_value = value;
+      best = d;
+    }
+  }
+  return best;
+}
+
+std::vector<std::string> DualSolvers() {
+  std::vector<std::string> names;
+  if (IsAvailable(Solver::kSmoothIpopt)) names.push_back("ipopt");
+  for (const char* algorithm : {"mma", "ccsaq", "slsqp"}) names.push_back(algorithm);
+  return names;
+}
+
+std::unique_ptr<SimplexQpSolver> MakeDual(const std::string& name) {
+  if (name == "ipopt") return MakeIpoptSimplexQpSolver();
+  return MakeNloptSimplexQpSolver(name);
+}
+
+TEST(MinimaxFinishDual, SolutionSatisfiesThePrimalKktConditionsAndAgreesWithADirectSolve) {
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    const ProxLinearProblem p = RandomProblem(6, 9, seed, 0.5 + seed);
+    const Eigen::VectorXd direct = DirectSolve(p);
+    ASSERT_EQ(direct.size(), 9) << "seed " << seed;
+    for (const std::string& name : DualSolvers()) {
+      SCOPED_TRACE(name + ", seed " + std::to_string(seed));
+      const std::unique_ptr<SimplexQpSolver> solver = MakeDual(name);
+      const SimplexQp qp = p.Dual();
+      const SimplexQpOutcome outcome =
+          solver->Solve(qp, Eigen::VectorXd::Constant(6, 1.0 / 6.0));
+      EXPECT_NE(outcome.termination, FitTermination::kFailure) << outcome.status;
+      const Eigen::VectorXd& mu = outcome.mu;
+      ASSERT_EQ(mu.size(), 6);
+      // Dual feasibility, and sum mu = 1 (the bound t >= 0 is inactive).
+      EXPECT_GE(mu.minCoeff(), 0.0);
+      EXPECT_NEAR(mu.sum(), 1.0, 1e-6);
+      // Stationarity holds by construction of the step; primal feasibility and complementarity.
+      const Eigen::VectorXd d = p.Step(mu);
+      const Eigen::VectorXd rows = p.q + p.G * d;
+      const double t = rows.maxCoeff();
+      for (int k = 0; k < 6; ++k) EXPECT_LT(mu[k] * (t - rows[k]), 1e-6) << "row " << k;
+      // The same step as the direct solve, the same optimal value.
+      EXPECT_LT((d - direct).cwiseAbs().maxCoeff(), 1e-4);
+      EXPECT_NEAR(PrimalObjective(p, d), PrimalObjective(p, direct), 1e-7);
+      // Strong duality: the dual's optimum is the primal's.
+      const double dual_value = -qp.Objective(mu) - 0.5 * p.r.dot(p.r.cwiseQuotient(p.w)) / p.lambda;
+      EXPECT_NEAR(dual_value, PrimalObjective(p, direct), 1e-6);
+    }
+  }
+}
+
+TEST(MinimaxFinishDual, UnknownNloptAlgorithmIsAnError) {
+  EXPECT_THROW(MakeNloptSimplexQpSolver("cobyla"), InputError);
+  EXPECT_THROW(MakeMinimaxFinish("lbfgs"), InputError);
+}
+
+InnArchitecture SmallArchitecture() {
+  InnArchitecture a;
+  a.blocks = 3;
+  a.width = 8;
+  a.depth = 1;
+  a.fourier_frequencies = 2;
+  return a;
+}
+
+// The finish from a point the smooth surrogate left early (one stage at a high temperature):
+// for every dual solver, a lower exact H, and never a worse one.
+TEST(MinimaxFinish, LowersTheExactHausdorffDistanceOfAnEarlySmoothResult) {
+  const Eigen::Matrix2Xd shape = testing::Star(5, 1.0, 0.6, 12);
+  FitOptions options;
+  options.architecture = SmallArchitecture();
+  for (const std::string& name : DualSolvers()) {
+    SCOPED_TRACE(name);
+    const Normalisation normalisation = NormaliseSketch(shape);
+    ProblemSetup setup;
+    setup.sketch_polyline = ToNormalised(normalisation, shape);
+    setup.sketch_samples = ToNormalised(normalisation, ResampleByArcLength(shape, 96));
+    const double phase0 = std::atan2(setup.sketch_samples(1, 0), setup.sketch_samples(0, 0));
+    setup.initial_phases = phase0 + kTwoPi * ArcLengthParameter(setup.sketch_samples).array();
+    setup.cycle_samples = 96;
+    HausdorffProblem problem(setup, options.architecture);
+    std::vector<FitIteration> log;
+    BackendContext context(options, problem, BackendContext::Clock::now(), 60.0, &log);
+    const Eigen::VectorXd identity =
+        problem.InitialVariables(CouplingInn(options.architecture, 0).parameters());
+    const Eigen::VectorXd x0 = RunSmoothStage(context, identity, 0.1, 60).x;
+    const double h0 = problem.ExactHausdorff(x0).value;
+    const std::unique_ptr<SimplexQpSolver> dual = MakeDual(name);
+    MinimaxFinishOptions finish;
+    finish.max_cpu_seconds = 30.0;  // the iterations decide (a loaded machine must not)
+    const BackendResult result = RunMinimaxFinish(context, x0, *dual, finish);
+    SCOPED_TRACE(result.message);
+    EXPECT_NE(result.termination, FitTermination::kFailure);
+    const double h = problem.ExactHausdorff(result.x).value;
+    EXPECT_LE(h, h0);
+    EXPECT_LT(h, 0.9 * h0);
+    EXPECT_GT(result.jacobian_evaluations, 0);
+    EXPECT_TRUE(std::any_of(log.begin(), log.end(), [&](const FitIteration& row) {
+      return row.stage.find(dual->name() + " iteration") != std::string::npos;
+    }));
+  }
+}
+
+// A start the linear model misleads (a tangled, far-from-identity network): whatever the
+// finish does, the exact H it returns is not larger than the start's.
+TEST(MinimaxFinish, NeverReturnsAWorseExactHausdorffDistance) {
+  const Eigen::Matrix2Xd shape = testing::Ellipse(2.0, 1.0, 200);
+  FitOptions options;
+  options.architecture = SmallArchitecture();
+  const Normalisation normalisation = NormaliseSketch(shape);
+  ProblemSetup setup;
+  setup.sketch_polyline = ToNormalised(normalisation, shape);
+  setup.sketch_samples = ToNormalised(normalisation, ResampleByArcLength(shape, 64));
+  setup.initial_phases = kTwoPi * ArcLengthParameter(setup.sketch_samples).array();
+  setup.cycle_samples = 64;
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    HausdorffProblem problem(setup, options.architecture);
+    CouplingInn inn(options.architecture, seed);
+    inn.Initialise(seed, 0.6);
+    const Eigen::VectorXd x0 = problem.InitialVariables(inn.parameters());
+    std::string why;
+    if (!problem.CycleIsInvertible(x0, 1024, &why)) continue;
+    std::vector<FitIteration> log;
+    BackendContext context(options, problem, BackendContext::Clock::now(), 60.0, &log);
+    const std::unique_ptr<SimplexQpSolver> dual = MakeNloptSimplexQpSolver("mma");
+    MinimaxFinishOptions finish;
+    finish.max_iterations = 6;
+    const BackendResult result = RunMinimaxFinish(context, x0, *dual, finish);
+    EXPECT_LE(problem.ExactHausdorff(result.x).value, problem.ExactHausdorff(x0).value)
+        << "seed " << seed << ": " << result.message;
+  }
+}
+
+// Through Fit(): smooth+ipopt and smooth+mma are the smooth fit followed by the finish (rows
+// "finish: ..."), never worse than the smooth fit alone, from the same stages.
+TEST(MinimaxFinish, SmoothPlusFinishIsNeverWorseThanTheSmoothFitAndLogsItsRows) {
+  FitOptions o;
+  o.architecture = SmallArchitecture();
+  o.grow_with_complexity = false;
+  o.sketch_samples = o.cycle_samples = 96;
+  o.max_iterations = 300;
+  const SurfaceSketch sketch = SurfaceSketch::Prepare(testing::Star(5, 1.0, 0.6, 12));
+  FitSummary smooth;
+  o.solver = Solver::kLbfgsSmooth;
+  Fit(sketch, o, &smooth);
+  ASSERT_TRUE(smooth.IsSolutionUsable()) << smooth.FullReport();
+  for (Solver solver : {Solver::kSmoothIpopt, Solver::kSmoothMma}) {
+    if (!IsAvailable(solver)) continue;
+    o.solver = solver;
+    FitSummary finished;
+    Fit(sketch, o, &finished);
+    SCOPED_TRACE(std::string(ToString(solver)) + ": " + finished.message);
+    ASSERT_TRUE(finished.IsSolutionUsable());
+    EXPECT_LE(finished.hausdorff, smooth.hausdorff * (1.0 + 1e-9));
+    EXPECT_EQ(finished.log.back().stage, "finish: done");
+    const std::string own = solver == Solver::kSmoothIpopt ? "finish: ipopt iteration 1 "
+                                                           : "finish: nlopt-mma iteration 1 ";
+    EXPECT_TRUE(std::any_of(finished.log.begin(), finished.log.end(), [&](const FitIteration& row) {
+      return row.stage.rfind(own, 0) == 0;
+    }));
+  }
+}
+
+}  // namespace
+}  // namespace sddt::solvers
