@@ -267,11 +267,11 @@ Eigen::Matrix2Xd HausdorffProblem::LearnedCycle(const Eigen::VectorXd& x, int n)
   return inn_.Forward(y);
 }
 
-HausdorffResult HausdorffProblem::ExactHausdorff(const Eigen::VectorXd& x) const {
+HausdorffResult HausdorffProblem::ExactHausdorff(const Eigen::VectorXd& x, double tolerance) const {
   // Normalised units (the sketch's mean radius is 1): the value is exact to about 1e-5, a few
   // millionths of the bounding-box diagonal, far below any accuracy of interest.
   SetTheta(x);
-  const Eigen::Matrix2Xd cycle = SampleImageOfCircle(inn_, Eigen::Vector2d::Zero(), 1.0, 1e-5);
+  const Eigen::Matrix2Xd cycle = SampleImageOfCircle(inn_, Eigen::Vector2d::Zero(), 1.0, tolerance);
   return HausdorffPolylines(setup_.sketch_polyline, cycle, 1e-6);
 }
 

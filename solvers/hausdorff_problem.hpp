@@ -100,8 +100,10 @@ class HausdorffProblem {
   bool CycleIsInvertible(const Eigen::VectorXd& x, int samples, std::string* why) const;
   // The learned cycle F(C) at n equal phases (normalised units).
   Eigen::Matrix2Xd LearnedCycle(const Eigen::VectorXd& x, int n) const;
-  // Exact Hausdorff distance (normalised units) between the learned cycle and the sketch polyline.
-  HausdorffResult ExactHausdorff(const Eigen::VectorXd& x) const;
+  // Exact Hausdorff distance (normalised units) between the learned cycle and the sketch polyline:
+  // the cycle sampled adaptively until its chords are within `tolerance` of it (the value is
+  // then within about that of the exact one).
+  HausdorffResult ExactHausdorff(const Eigen::VectorXd& x, double tolerance = 1e-5) const;
 
  private:
   // Columns a batched pass gives the regulariser's samples (its last ones; 0 when it is off).

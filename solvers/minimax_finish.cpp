@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <ctime>
 #include <exception>
 #include <limits>
@@ -32,11 +33,12 @@ double Evaluate(const HausdorffProblem& problem, const Eigen::VectorXd& x, Eigen
   return std::isfinite(merit) ? merit : std::numeric_limits<double>::infinity();
 }
 
-// The exact Hausdorff distance (normalised units), +inf when the cycle is degenerate.
-double ExactH(const HausdorffProblem& problem, const Eigen::VectorXd& x) {
+// The Hausdorff distance (normalised units) within about `tolerance` of the exact one, +inf when
+// the cycle is degenerate.
+double ExactH(const HausdorffProblem& problem, const Eigen::VectorXd& x, double tolerance) {
   if (!x.allFinite()) return std::numeric_limits<double>::infinity();
   try {
-    const double h = problem.ExactHausdorff(x).value;
+    const double h = problem.ExactHausdorff(x, tolerance).value;
     return std::isfinite(h) ? h : std::numeric_limits<double>::infinity();
   } catch (const std::exception&) {
     return std::numeric_limits<double>::infinity();
@@ -107,7 +109,7 @@ ProblemSetup DenseSetup(const HausdorffProblem& coarse, const Eigen::VectorXd& x
                              ? polyline
                              : ResampleByArcLength(polyline, options.max_sketch_points);
   const int n = static_cast<int>(setup.sketch_samples.cols());
-  setup.cycle_samples = std::clamp(n, options.min_cycle_samples, options.max_cycle_samples);
+  setup.cycle_samples = std::clamp(2 * n, options.min_cycle_samples, options.max_cycle_samples);
   const int phases = 4 * setup.cycle_samples;
   const PointSetNearest nearest(coarse.LearnedCycle(x, phases));
   Eigen::VectorXd distance;
@@ -126,27 +128,48 @@ BackendResult RunMinimaxFinish(BackendContext& context, const Eigen::VectorXd& x
   result.x = x0;
   result.termination = FitTermination::kFailure;
   Eigen::VectorXd terms, reg_gradient;
-  const double h0 = ExactH(coarse, x0);
-  if (!std::isfinite(Evaluate(coarse, x0, &terms, &reg_gradient)) || !std::isfinite(h0)) {
+  const double coarse_merit = Evaluate(coarse, x0, &terms, &reg_gradient);
+  // H is compared to 1 % of the samples' max distance (a lower bound of H): a finish is kept
+  // when it is better by more than twice that, so it is better whatever the sampling missed.
+  const double tolerance =
+      std::max(1e-6, options.comparison_tolerance * std::sqrt(std::max(0.0, terms.maxCoeff())));
+  const double h0 = std::isfinite(coarse_merit) ? ExactH(coarse, x0, tolerance)
+                                                : std::numeric_limits<double>::infinity();
+  const double t_exact0 = ThreadCpuSeconds() - cpu_start;
+  if (!std::isfinite(h0)) {
     result.backend_status = "invalid start";
     result.message = "the finish's start gives non-finite distances";
     return result;
   }
   HausdorffProblem problem(DenseSetup(coarse, x0, options), coarse.architecture());
   const int P = problem.num_parameters();
+  // The live rows' Jacobian (|live| x P doubles) within 256 MiB whatever the network's size.
+  const int max_live = static_cast<int>(std::clamp<std::int64_t>(
+      (std::int64_t{256} << 20) / (std::int64_t{8} * std::max(1, P)), 1, std::max(1, options.max_live)));
   const int n = problem.num_sketch_terms();
   const bool phases = problem.num_phases() > 0;
 
   // The unseen worst cycle points join the samples.
   Eigen::VectorXd x = problem.InitialVariables(x0.head(P));
   const int exchange = std::max(1, problem.setup().cycle_samples / 8);
-  problem.AddWorstCyclePoints(x, exchange);
+  const double t_problem = ThreadCpuSeconds() - cpu_start - t_exact0;
+  if (options.initial_exchange) problem.AddWorstCyclePoints(x, exchange);
+  const double t_exchange0 = ThreadCpuSeconds() - cpu_start - t_exact0 - t_problem;
   double merit = Evaluate(problem, x, &terms, &reg_gradient);
   const double start_max = terms.maxCoeff();
+  // Where the CPU time goes (for the message).
+  double t_setup = ThreadCpuSeconds() - cpu_start, t_eval = 0.0, t_jacobian = 0.0, t_sub = 0.0,
+         t_dual = 0.0;
+  auto lap = [](double* total, double since) {
+    const double now = ThreadCpuSeconds();
+    *total += now - since;
+    return now;
+  };
 
   std::map<int, double> warm;  // the last accepted multipliers, by term
   double lambda = -1.0;
   int iterations = 0, accepted = 0, dual_iterations = 0, jacobians = 0, evaluations = 0;
+  double last_iteration = 0.0;
   std::string stop = "iteration limit", last_status = "not run";
   bool converged = false;
   const std::string name = dual.name();
@@ -155,7 +178,9 @@ BackendResult RunMinimaxFinish(BackendContext& context, const Eigen::VectorXd& x
       stop = context.StoppedByUser() ? "stopped" : "time limit";
       break;
     }
-    if (ThreadCpuSeconds() - cpu_start > options.max_cpu_seconds) {
+    // Stops before an iteration (costing about as much as the last) would pass the budget.
+    const double iteration_start = ThreadCpuSeconds();
+    if (iteration_start - cpu_start + last_iteration > options.max_cpu_seconds) {
       stop = "CPU budget";
       break;
     }
@@ -166,11 +191,15 @@ BackendResult RunMinimaxFinish(BackendContext& context, const Eigen::VectorXd& x
       stop = "exact fit";
       break;
     }
-    const std::vector<int> live = LiveTerms(terms, options);
+    MinimaxFinishOptions live_options = options;
+    live_options.max_live = max_live;
+    const std::vector<int> live = LiveTerms(terms, live_options);
     const int L = static_cast<int>(live.size());
     Eigen::VectorXd live_terms, d_phase;
     Eigen::MatrixXd d_theta;
+    double since = ThreadCpuSeconds();
     problem.TermJacobian(x, live, &live_terms, &d_theta, &d_phase);
+    since = lap(&t_jacobian, since);
     ++jacobians;
     // Columns: theta, then one per live sketch term with a phase variable.
     std::vector<int> phase_column(L, -1);
@@ -190,6 +219,7 @@ BackendResult RunMinimaxFinish(BackendContext& context, const Eigen::VectorXd& x
     sub.w.setOnes(columns);
     sub.w.tail(columns - P).setConstant(options.phase_weight);
     sub.Prepare();
+    since = lap(&t_sub, since);
     if (lambda < 0.0) {
       // A first step that would lower the largest term alone by about a tenth.
       lambda = 10.0 * sub.gram.diagonal().maxCoeff();
@@ -206,7 +236,9 @@ BackendResult RunMinimaxFinish(BackendContext& context, const Eigen::VectorXd& x
     double ratio = 0.0;
     for (int attempt = 0; attempt < 8 && !context.TimeUp(); ++attempt) {
       sub.lambda = lambda;
+      since = ThreadCpuSeconds();
       const SimplexQpOutcome outcome = dual.Solve(sub.Dual(), mu0);
+      since = lap(&t_dual, since);
       dual_iterations += outcome.iterations;
       last_status = outcome.status;
       const Eigen::VectorXd mu = ProjectOntoSimplexQpConstraints(outcome.mu.size() == L ? outcome.mu : mu0);
@@ -229,6 +261,7 @@ BackendResult RunMinimaxFinish(BackendContext& context, const Eigen::VectorXd& x
       }
       Eigen::VectorXd terms_try, reg_gradient_try;
       const double merit_try = Evaluate(problem, x_try, &terms_try, &reg_gradient_try);
+      lap(&t_eval, since);
       ++evaluations;
       ratio = (merit - merit_try) / s / predicted;
       if (std::isfinite(merit_try) && ratio >= options.accept_ratio) {
@@ -261,6 +294,7 @@ BackendResult RunMinimaxFinish(BackendContext& context, const Eigen::VectorXd& x
       problem.AddWorstCyclePoints(x, exchange);
       merit = Evaluate(problem, x, &terms, &reg_gradient);
     }
+    last_iteration = ThreadCpuSeconds() - iteration_start;
     std::ostringstream row;
     row << name << " iteration " << iterations << " (" << L << " live, lambda " << lambda
         << ", ratio " << ratio << ")";
@@ -272,10 +306,11 @@ BackendResult RunMinimaxFinish(BackendContext& context, const Eigen::VectorXd& x
   Eigen::VectorXd x_end = x0;
   x_end.head(P) = x.head(P);
   if (coarse.num_phases() > 0) RefreshPhases(coarse, &x_end);
-  const double h = ExactH(coarse, x_end);
   std::string degenerate;
   const bool invertible = coarse.CycleIsInvertible(x_end, 1024, &degenerate);
-  const bool better = invertible && h < h0;
+  const double h = invertible ? ExactH(coarse, x_end, tolerance)
+                              : std::numeric_limits<double>::infinity();
+  const bool better = h + 2.0 * tolerance < h0;
   result.x = better ? x_end : x0;
   result.iterations = iterations;
   result.function_evaluations = evaluations;
@@ -289,8 +324,12 @@ BackendResult RunMinimaxFinish(BackendContext& context, const Eigen::VectorXd& x
           << " iterations, " << accepted << " steps; max distance "
           << std::sqrt(std::max(0.0, terms.maxCoeff())) << " (start " << std::sqrt(start_max)
           << "), exact H " << h << " (start " << h0 << "), CPU "
-          << ThreadCpuSeconds() - cpu_start << " s";
+          << ThreadCpuSeconds() - cpu_start << " s (set-up " << t_setup << ": exact H " << t_exact0
+          << ", problem " << t_problem << ", exchange " << t_exchange0 << "; evaluations "
+          << t_eval << ", Jacobians " << t_jacobian << ", subproblems " << t_sub << ", duals "
+          << t_dual << ")";
   if (!better) message << (invertible ? "; start kept" : "; start kept (" + degenerate + ")");
+  message << "; H compared to " << tolerance;
   result.message = message.str();
   return result;
 }

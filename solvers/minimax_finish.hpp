@@ -5,7 +5,7 @@
 //
 // The finish measures what the exact Hausdorff distance measures: its own problem has one sketch
 // term (with its phase variable) per vertex of the sketch polyline, not per arc-length sample,
-// and a dense base-cycle sampling with exchange steps. (On the star, the smooth fit's sample max
+// and twice as many base-cycle samples. (On the star, the smooth fit's sample max
 // is a third of its exact H: the polyline's vertices between the samples and the cycle between
 // its samples decide H, and a finish on the fit's own samples cannot lower it.)
 //
@@ -87,7 +87,7 @@ struct ProxLinearProblem {
 
 struct MinimaxFinishOptions {
   int max_sketch_points = 8192;   // polylines with more vertices: that many arc-length samples
-  int min_cycle_samples = 1024;   // base-cycle samples: the sketch terms' count within these
+  int min_cycle_samples = 2048;   // base-cycle samples: twice the sketch terms within these
   int max_cycle_samples = 8192;
   int max_iterations = 40;        // prox-linear iterations (each one Jacobian of the live rows)
   double max_cpu_seconds = 0.8;   // of the finish's thread (set-up included)
@@ -95,12 +95,20 @@ struct MinimaxFinishOptions {
   double live_margin = 0.5;       // live: terms >= (1 - margin) * the largest
   double phase_weight = 1.0;      // W on the live phases (theta: 1)
   double accept_ratio = 0.1;      // actual / predicted decrease needed to take a step
-  int exchange_every = 5;         // accepted steps between exchange steps (0: only at the start)
+  // Exchange steps (HausdorffProblem::AddWorstCyclePoints) before the first iteration and every
+  // so many accepted steps (0: never). Off: on a spiky cycle (the eagle) one costs 0.6 s, and the
+  // dense cycle samples see what they would add.
+  bool initial_exchange = false;
+  int exchange_every = 0;
+  // The start's and the end's H are compared with the cycle sampled to this fraction of the
+  // samples' max distance; the end is kept when better by twice that.
+  double comparison_tolerance = 0.01;
   double min_lambda = 1e-8, max_lambda = 1e12;
 };
 
 // The finish from x0 (normally the smooth stages' result) on the context's problem's sketch and
-// network: never returns a point whose exact Hausdorff distance is larger than x0's (the
+// network: never returns a point whose Hausdorff distance is larger than x0's (compared within
+// comparison_tolerance, see above; the
 // network's parameters change, the phases are refreshed for the context's problem). Log rows
 // "<dual solver> iteration k (|L| live, lambda ..., ratio ...)" under the context's prefix.
 BackendResult RunMinimaxFinish(BackendContext& context, const Eigen::VectorXd& x0,
