@@ -51,6 +51,9 @@ def main():
     ap.add_argument("--shapes", default=",".join(PAPER))
     ap.add_argument("--solvers", default="lbfgs-smooth,smooth+ipopt,smooth+mma")
     ap.add_argument("--out", default="bench/results/minimax_finish")
+    ap.add_argument("--base-csv", default="",
+                    help="take the first solver's rows from this earlier CSV instead of fitting "
+                         "(the smooth stages are deterministic)")
     args = ap.parse_args()
     solvers = args.solvers.split(",")
     seeds = [int(s) for s in args.seeds.split(",")]
@@ -58,9 +61,20 @@ def main():
     os.makedirs(args.out, exist_ok=True)
     work = tempfile.mkdtemp(prefix="sddt-minimax-")
     rows = []
+    if args.base_csv:
+        with open(args.base_csv) as f:
+            for r in csv.DictReader(f):
+                if r["solver_name"] == solvers[0] and r["hausdorff_normalised"]:
+                    for key in ("hausdorff_normalised", "cpu_time_in_seconds", "process_cpu",
+                                "finish_cpu"):
+                        r[key] = float(r[key] or 0.0)
+                    r["seed"] = int(r["seed"])
+                    rows.append(r)
     for shape in shapes:
         for seed in seeds:
             for solver in solvers:
+                if args.base_csv and solver == solvers[0]:
+                    continue
                 r = fit(args.build, os.path.join(args.dataset, shape + ".csv"), solver, seed, work)
                 r.update(shape=shape, seed=seed, solver_name=solver)
                 rows.append(r)

@@ -170,10 +170,20 @@ BackendResult RunMinimaxFinish(BackendContext& context, const Eigen::VectorXd& x
   double lambda = -1.0;
   int iterations = 0, accepted = 0, dual_iterations = 0, jacobians = 0, evaluations = 0;
   double last_iteration = 0.0;
-  std::string stop = "iteration limit", last_status = "not run";
+  std::string stop = "work budget", last_status = "not run";
   bool converged = false;
   const std::string name = dual.name();
-  while (iterations < options.max_iterations) {
+  // The iterations the work budget allows (the same on every machine).
+  int iteration_budget = options.max_iterations;
+  if (options.work_units > 0.0) {
+    const double points = problem.num_terms() + problem.setup().regularization_samples.cols();
+    const double setup_units = 5.0 * P * points;
+    const double iteration_units = P * (points + 0.25 * max_live * max_live);
+    const double affordable = std::floor((options.work_units - setup_units) / iteration_units);
+    iteration_budget = static_cast<int>(std::clamp(affordable, 0.0, static_cast<double>(iteration_budget)));
+  }
+  if (iteration_budget == 0) stop = "work budget (the set-up used it)";
+  while (iterations < iteration_budget) {
     if (context.TimeUp()) {
       stop = context.StoppedByUser() ? "stopped" : "time limit";
       break;

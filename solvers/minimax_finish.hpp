@@ -90,7 +90,12 @@ struct MinimaxFinishOptions {
   int min_cycle_samples = 2048;   // base-cycle samples: twice the sketch terms within these
   int max_cycle_samples = 8192;
   int max_iterations = 40;        // prox-linear iterations (each one Jacobian of the live rows)
-  double max_cpu_seconds = 0.8;   // of the finish's thread (set-up included)
+  // The deterministic budget: work units of P x (points evaluated), the set-up counted as 5 P N
+  // and each iteration as P (N + max_live^2 / 4) for the N points of the finish's problem
+  // (measured on this machine at about 4e8 units per CPU second, solvers/README.md); 0: none.
+  double work_units = 4e8;
+  // A safety net on slower machines: the finish's thread CPU time (set-up included).
+  double max_cpu_seconds = 0.9;
   int max_live = 128;             // at most this many live terms (the largest)
   double live_margin = 0.5;       // live: terms >= (1 - margin) * the largest
   double phase_weight = 1.0;      // W on the live phases (theta: 1)

@@ -143,9 +143,16 @@ StageBackend MakeStageBackend(Solver solver) {
       return NloptProgram("slsqp");
     case Solver::kNloptAuglag:
       return NloptProgram("auglag");
-    case Solver::kDefault:
     case Solver::kLbfgsSmooth:
       return SmoothStages();
+    case Solver::kDefault: {
+      // The smooth stages and the minimax finish with NLopt's MMA on its dual (solvers/README.md:
+      // the median exact H over the paper's eight shapes falls by a third for under 1 s).
+      StageBackend backend = SmoothStages();
+      backend.name = "default";
+      backend.finish = MakeMinimaxFinish("mma");
+      return backend;
+    }
     case Solver::kSmoothMma: {
       StageBackend backend = SmoothStages();
       backend.name = "smooth+mma";
