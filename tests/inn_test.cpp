@@ -264,6 +264,9 @@ TEST_P(InnProperties, BackwardAgreesWithTheJacobianAndFiniteDifferences) {
 // last one) must give what the points give one at a time, and a reused tape must not carry
 // anything over from a previous, larger batch.
 TEST_P(InnProperties, BatchesSpanningSeveralChunksMatchSinglePoints) {
+  // The reference's chunks (the fast kernels' ragged chunks are checked against the reference in
+  // inn_kernels_test.cpp): a batch and its single points then run the same arithmetic.
+  inn_.set_kernels(InnKernels::kReference);
   const int m = 613;
   const Eigen::Matrix2Xd y = RandomPoints(m, 1.5, 21);
   const Eigen::Matrix2Xd g = RandomPoints(m, 1.0, 22);

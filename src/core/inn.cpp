@@ -4,10 +4,16 @@
 #include "sddt/inn.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
+#include <memory>
 #include <sstream>
+#include <thread>
 
+#include "inn_kernels.hpp"
 #include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 
@@ -150,6 +156,92 @@ Activation ActivationFromString(const std::string& name) {
   throw InputError("unknown activation '" + name + "': expected 'tanh' or 'silu'");
 }
 
+const char* ToString(InnKernels kernels) {
+  switch (kernels) {
+    case InnKernels::kAuto:
+      return "auto";
+    case InnKernels::kReference:
+      return "reference";
+    case InnKernels::kBaseline:
+      return "baseline";
+    case InnKernels::kAvx2:
+      return "avx2";
+    case InnKernels::kAvx512:
+      return "avx512";
+  }
+  return "unknown";
+}
+
+bool IsSupported(InnKernels kernels) {
+  switch (kernels) {
+    case InnKernels::kAvx512:
+      __builtin_cpu_init();
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+             __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw") &&
+             __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    case InnKernels::kAvx2:
+      __builtin_cpu_init();
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    default:
+      return true;
+  }
+}
+
+InnKernels BestInnKernels() {
+  static const InnKernels best = IsSupported(InnKernels::kAvx512) ? InnKernels::kAvx512
+                                 : IsSupported(InnKernels::kAvx2) ? InnKernels::kAvx2
+                                                                  : InnKernels::kBaseline;
+  return best;
+}
+
+namespace {
+
+// The default of new networks: SDDT_INN_KERNELS when set to a name this CPU runs, else kAuto.
+InnKernels DefaultKernels() {
+  static const InnKernels chosen = [] {
+    const char* name = std::getenv("SDDT_INN_KERNELS");
+    if (name == nullptr) return InnKernels::kAuto;
+    for (InnKernels k : {InnKernels::kAuto, InnKernels::kReference, InnKernels::kBaseline,
+                         InnKernels::kAvx2, InnKernels::kAvx512}) {
+      if (std::strcmp(name, ToString(k)) == 0 && IsSupported(k)) return k;
+    }
+    return InnKernels::kAuto;
+  }();
+  return chosen;
+}
+
+// The kernel table for a choice, or null for the reference.
+const inn_kernels::Table* KernelTable(InnKernels kernels) {
+  if (kernels == InnKernels::kAuto) kernels = BestInnKernels();
+  switch (kernels) {
+    case InnKernels::kBaseline:
+      return &inn_kernels::baseline::GetTable();
+    case InnKernels::kAvx2:
+      return &inn_kernels::avx2::GetTable();
+    case InnKernels::kAvx512:
+      return &inn_kernels::avx512::GetTable();
+    default:
+      return nullptr;
+  }
+}
+
+// Kernel scratch, 64-byte aligned.
+class KernelScratch {
+ public:
+  explicit KernelScratch(std::size_t doubles) : memory_(doubles + 8) {
+    void* p = memory_.data();
+    std::size_t space = memory_.size() * sizeof(double);
+    aligned_ = static_cast<double*>(std::align(64, doubles * sizeof(double), p, space));
+  }
+  double* data() { return aligned_; }
+
+ private:
+  std::vector<double> memory_;
+  double* aligned_ = nullptr;
+};
+
+}  // namespace
+
 namespace {
 
 // a * b + c in 64 bits, or false when it overflows.
@@ -231,7 +323,7 @@ std::string InnArchitecture::Describe() const {
 }
 
 CouplingInn::CouplingInn(const InnArchitecture& architecture, std::uint64_t seed)
-    : architecture_(architecture) {
+    : architecture_(architecture), kernels_(DefaultKernels()), threads_(DefaultInnThreads()) {
   std::string why;
   if (!architecture_.IsValid(&why)) throw InputError("invalid INN architecture: " + why);
   BuildLayout();
@@ -252,6 +344,12 @@ void CouplingInn::BuildLayout() {
     offset += layer.rows;
     layers_.push_back(layer);
   }
+  weight_offsets_.clear();
+  bias_offsets_.clear();
+  for (const Layer& layer : layers_) {
+    weight_offsets_.push_back(layer.weight_offset);
+    bias_offsets_.push_back(layer.bias_offset);
+  }
   rotations_.assign(a.blocks, Rotation(kGoldenAngle));
   rotations_.back() = Rotation(-kGoldenAngle * (a.blocks - 1));
   parameters_ = Eigen::VectorXd::Zero(a.NumParameters());
@@ -264,6 +362,23 @@ void CouplingInn::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& parame
                      std::to_string(parameters.size()));
   }
   parameters_ = parameters;
+}
+
+namespace {
+std::atomic<int> default_threads{1};
+}  // namespace
+
+void SetDefaultInnThreads(int threads) { default_threads = std::max(1, threads); }
+int DefaultInnThreads() { return default_threads; }
+
+void CouplingInn::set_threads(int threads) { threads_ = std::max(1, threads); }
+
+void CouplingInn::set_kernels(InnKernels kernels) {
+  if (!IsSupported(kernels)) {
+    throw InputError(std::string("INN kernels '") + ToString(kernels) +
+                     "' need instructions this CPU lacks");
+  }
+  kernels_ = kernels;
 }
 
 void CouplingInn::Initialise(std::uint64_t seed, double output_scale) {
@@ -350,11 +465,150 @@ void SetIdentity(Jacobians2* J, Eigen::Index m) {
 // map and unmap fresh pages on every call.
 constexpr Eigen::Index kChunkColumns = 256;
 
+namespace {
+
+// Widest subnets the kernels take: their scratch (a tile's layers and one subnet's lane-wise
+// gradient) stays within a few MiB; wider networks use the reference.
+constexpr int kMaxKernelWidth = 512;
+
+const inn_kernels::Table* ActiveTable(const InnArchitecture& a, InnKernels kernels) {
+  return a.width <= kMaxKernelWidth ? KernelTable(kernels) : nullptr;
+}
+
+// The best kernels for a fast tape made before a network switched to the reference.
+const inn_kernels::Table& TapeTable(const InnArchitecture& a, InnKernels kernels) {
+  const inn_kernels::Table* table = ActiveTable(a, kernels);
+  return table ? *table : *KernelTable(InnKernels::kAuto);
+}
+
+}  // namespace
+
+inn_kernels::Net CouplingInn::KernelNet() const {
+  const InnArchitecture& a = architecture_;
+  inn_kernels::Net net;
+  net.blocks = a.blocks;
+  net.width = a.width;
+  net.depth = a.depth;
+  net.frequencies = a.fourier_frequencies;
+  net.clamp = a.clamp;
+  net.silu = a.activation == Activation::kSilu;
+  net.parameters = parameters_.data();
+  net.per_subnet = a.NumSubnetParameters();
+  net.weight_offset = weight_offsets_.data();
+  net.bias_offset = bias_offsets_.data();
+  net.rotations = rotations_.front().data();  // Matrix2d: 4 contiguous doubles, no padding
+  return net;
+}
+
+static_assert(sizeof(Eigen::Matrix2d) == 4 * sizeof(double), "rotations are contiguous");
+
+namespace {
+
+// Runs body(chunk, worker) for chunks 0..chunks-1 on up to `threads` threads (worker w takes
+// chunks w, w + n, ...). Each chunk's work depends on that chunk alone, so results do not depend
+// on the thread count.
+template <typename Body>
+void ForEachChunk(int threads, Eigen::Index chunks, const Body& body) {
+  const int n = static_cast<int>(std::max<Eigen::Index>(1, std::min<Eigen::Index>(threads, chunks)));
+  auto work = [&](int worker) {
+    for (Eigen::Index c = worker; c < chunks; c += n) body(c, worker);
+  };
+  if (n == 1) {
+    work(0);
+    return;
+  }
+  std::vector<std::thread> pool;
+  pool.reserve(static_cast<std::size_t>(n - 1));
+  for (int w = 1; w < n; ++w) pool.emplace_back(work, w);
+  work(0);
+  for (std::thread& t : pool) t.join();
+}
+
+int Workers(int threads, Eigen::Index chunks) {
+  return static_cast<int>(std::max<Eigen::Index>(1, std::min<Eigen::Index>(threads, chunks)));
+}
+
+int ChunkCount(Eigen::Index first, Eigen::Index m) {
+  return static_cast<int>(std::min<Eigen::Index>(inn_kernels::kChunk, m - first));
+}
+
+}  // namespace
+
+void CouplingInn::ForwardFast(Eigen::Matrix2Xd& v, InnTape* tape) const {
+  const inn_kernels::Table& table = *ActiveTable(architecture_, kernels_);
+  const inn_kernels::Net net = KernelNet();
+  const Eigen::Index m = v.cols();
+  const Eigen::Index chunks = (m + inn_kernels::kChunk - 1) / inn_kernels::kChunk;
+  const std::size_t per_chunk = inn_kernels::TapeDoublesPerChunk(net);
+  if (tape) {
+    tape->chunks.clear();
+    tape->states.resize(static_cast<std::size_t>(chunks) * per_chunk);
+    tape->num_points = static_cast<int>(m);
+    tape->fast = true;
+  }
+  std::vector<KernelScratch> scratch;
+  for (int w = 0; w < Workers(threads_, chunks); ++w) scratch.emplace_back(table.scratch_doubles(net));
+  ForEachChunk(threads_, chunks, [&](Eigen::Index c, int worker) {
+    const Eigen::Index first = c * inn_kernels::kChunk;
+    table.forward(net, v.data() + 2 * first, ChunkCount(first, m),
+                  tape ? tape->states.data() + static_cast<std::size_t>(c) * per_chunk : nullptr,
+                  scratch[static_cast<std::size_t>(worker)].data());
+  });
+}
+
+void CouplingInn::InverseFast(Eigen::Matrix2Xd& v) const {
+  const inn_kernels::Table& table = *ActiveTable(architecture_, kernels_);
+  const inn_kernels::Net net = KernelNet();
+  const Eigen::Index m = v.cols();
+  const Eigen::Index chunks = (m + inn_kernels::kChunk - 1) / inn_kernels::kChunk;
+  std::vector<KernelScratch> scratch;
+  for (int w = 0; w < Workers(threads_, chunks); ++w) scratch.emplace_back(table.scratch_doubles(net));
+  ForEachChunk(threads_, chunks, [&](Eigen::Index c, int worker) {
+    const Eigen::Index first = c * inn_kernels::kChunk;
+    table.inverse(net, v.data() + 2 * first, ChunkCount(first, m),
+                  scratch[static_cast<std::size_t>(worker)].data());
+  });
+}
+
+void CouplingInn::BackwardFast(const InnTape& tape, Eigen::Matrix2Xd& G,
+                               Eigen::VectorXd* grad_theta, Eigen::MatrixXd* per_point) const {
+  const inn_kernels::Table& table = TapeTable(architecture_, kernels_);
+  const inn_kernels::Net net = KernelNet();
+  const Eigen::Index m = G.cols();
+  const Eigen::Index chunks = (m + inn_kernels::kChunk - 1) / inn_kernels::kChunk;
+  const std::size_t per_chunk = inn_kernels::TapeDoublesPerChunk(net);
+  if (per_point) per_point->resize(m, num_parameters());
+  // One gradient per chunk, added up in chunk order afterwards: the same sum for any thread count.
+  Eigen::MatrixXd chunk_grads(grad_theta ? num_parameters() : 0, grad_theta ? chunks : 0);
+  std::vector<KernelScratch> scratch;
+  for (int w = 0; w < Workers(threads_, chunks); ++w) scratch.emplace_back(table.scratch_doubles(net));
+  ForEachChunk(threads_, chunks, [&](Eigen::Index c, int worker) {
+    const Eigen::Index first = c * inn_kernels::kChunk;
+    table.backward(net, tape.states.data() + static_cast<std::size_t>(c) * per_chunk,
+                   G.data() + 2 * first, ChunkCount(first, m),
+                   grad_theta ? chunk_grads.col(c).data() : nullptr,
+                   per_point ? per_point->data() : nullptr, m, first,
+                   scratch[static_cast<std::size_t>(worker)].data());
+  });
+  if (grad_theta) {
+    grad_theta->setZero(num_parameters());
+    for (Eigen::Index c = 0; c < chunks; ++c) *grad_theta += chunk_grads.col(c);
+  }
+}
+
 Eigen::Matrix2Xd CouplingInn::Forward(const Eigen::Ref<const Eigen::Matrix2Xd>& y,
                                       Jacobians2* J_x_y, Eigen::VectorXd* log_det,
                                       InnTape* tape) const {
   const Eigen::Index m = y.cols();
   Eigen::Matrix2Xd v = y;
+  if (!J_x_y && !log_det && ActiveTable(architecture_, kernels_)) {
+    ForwardFast(v, tape);
+    return v;
+  }
+  if (tape) {
+    tape->fast = false;
+    tape->states.clear();
+  }
   if (J_x_y) J_x_y->resize(4, m);
   if (log_det) log_det->resize(m);
   const Eigen::Index num_chunks = (m + kChunkColumns - 1) / kChunkColumns;
@@ -421,6 +675,10 @@ Eigen::Matrix2Xd CouplingInn::Inverse(const Eigen::Ref<const Eigen::Matrix2Xd>& 
                                       Jacobians2* J_x_y_at_y) const {
   const Eigen::Index m = x.cols();
   Eigen::Matrix2Xd v = x;
+  if (!J_x_y_at_y && ActiveTable(architecture_, kernels_)) {
+    InverseFast(v);
+    return v;
+  }
   if (J_x_y_at_y) J_x_y_at_y->resize(4, m);
   Jacobians2 J_chunk;
   for (Eigen::Index first = 0; first < m; first += kChunkColumns) {
@@ -474,6 +732,18 @@ void CouplingInn::Backward(const InnTape& tape, const Eigen::Ref<const Eigen::Ma
                            Eigen::VectorXd* grad_theta, Eigen::Matrix2Xd* grad_y,
                            Eigen::MatrixXd* per_point) const {
   const Eigen::Index m = g.cols();
+  if (tape.fast) {
+    const std::size_t chunks = static_cast<std::size_t>((m + inn_kernels::kChunk - 1) / inn_kernels::kChunk);
+    if (tape.num_points != m || tape.states.size() != chunks * inn_kernels::TapeDoublesPerChunk(KernelNet())) {
+      throw Error("CouplingInn::Backward: the tape does not match the cotangents (" +
+                  std::to_string(tape.num_points) + " taped points, " + std::to_string(m) +
+                  " cotangent columns)");
+    }
+    Eigen::Matrix2Xd G = g;
+    BackwardFast(tape, G, grad_theta, per_point);
+    if (grad_y) *grad_y = std::move(G);
+    return;
+  }
   Eigen::Index covered = 0;
   for (const InnTape::Chunk& chunk : tape.chunks) {
     if (chunk.first != covered || chunk.couplings.size() != 2u * architecture_.blocks) break;

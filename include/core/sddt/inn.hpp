@@ -21,6 +21,9 @@
 #include <Eigen/Core>
 
 namespace sddt {
+namespace inn_kernels {
+struct Net;
+}
 
 enum class Activation { kTanh, kSilu };
 const char* ToString(Activation activation);
@@ -92,7 +95,31 @@ struct InnTape {
   };
   std::vector<Chunk> chunks;
   int num_points = 0;
+  // The fast kernels' tape instead of `chunks`: per chunk of 256 points and coupling, the updated
+  // and the conditioning coordinate before it (the reverse pass recomputes each subnet from them).
+  std::vector<double> states;
+  bool fast = false;  // true when `states` holds the tape
 };
+
+// Which implementation a network's batched passes (Forward, Inverse and Backward) use. kAuto: the
+// fastest kernels this CPU runs, chosen at run time from its feature bits (AVX-512, else AVX2 with
+// FMA, else the x86-64 baseline; the library runs on any x86-64). kReference: the original
+// Eigen implementation, kept as the reference the kernels are tested and benchmarked against (and
+// used by every kernel choice for what the kernels do not compute: per-point Jacobians and
+// log-determinants). kBaseline, kAvx2 and kAvx512 force one instruction set. The kernels agree
+// with the reference to rounding, not bit for bit; for a given choice on a given machine results
+// are deterministic. The environment variable SDDT_INN_KERNELS (reference, baseline, avx2, avx512,
+// auto), read once, sets the default of new networks.
+enum class InnKernels { kAuto, kReference, kBaseline, kAvx2, kAvx512 };
+const char* ToString(InnKernels kernels);
+// Whether this CPU runs them (kAuto and kReference: always).
+bool IsSupported(InnKernels kernels);
+// kAuto resolved on this CPU: kAvx512, kAvx2 or kBaseline.
+InnKernels BestInnKernels();
+// Thread count of networks made from now on (CouplingInn::set_threads); 1 unless set. Values
+// below 1 count as 1.
+void SetDefaultInnThreads(int threads);
+int DefaultInnThreads();
 
 // Preallocated scratch for the allocation-free single-point path (one per thread). Made by
 // CouplingInn::MakeWorkspace(); CouplingInn::IsCompatible() checks one taken from elsewhere.
@@ -117,6 +144,16 @@ class CouplingInn {
   // Re-draws every weight from the seed: hidden layers Xavier-normal, output layers normal with
   // standard deviation output_scale (0 gives the identity map). Deterministic for a seed.
   void Initialise(std::uint64_t seed, double output_scale = 0.0);
+
+  // The implementation of the batched passes (see InnKernels); throws sddt::InputError for an
+  // instruction set this CPU lacks.
+  void set_kernels(InnKernels kernels);
+  InnKernels kernels() const { return kernels_; }
+  // Threads the fast kernels' batched passes use (at least 1): each chunk of 256 points goes to
+  // one thread and chunk results are combined in chunk order, so results are identical for any
+  // count. New networks take DefaultInnThreads().
+  void set_threads(int threads);
+  int threads() const { return threads_; }
 
   // x = F(y) for every column. Optionally the per-point Jacobian dx/dy and log|det dx/dy|, and
   // the tape for a later Backward() at the same points.
@@ -165,6 +202,13 @@ class CouplingInn {
   void BackwardChunk(const InnTape::Chunk& tape, Eigen::Ref<Eigen::Matrix2Xd> G,
                      Eigen::VectorXd* grad_theta, Eigen::MatrixXd* per_point) const;
   void InverseChunk(Eigen::Ref<Eigen::Matrix2Xd> v, Jacobians2* J_x_y_at_y) const;
+  // The fast kernels' versions of Forward (no Jacobian, no log-determinant), Inverse (no Jacobian)
+  // and Backward (on a fast tape).
+  inn_kernels::Net KernelNet() const;
+  void ForwardFast(Eigen::Matrix2Xd& v, InnTape* tape) const;
+  void InverseFast(Eigen::Matrix2Xd& v) const;
+  void BackwardFast(const InnTape& tape, Eigen::Matrix2Xd& G, Eigen::VectorXd* grad_theta,
+                    Eigen::MatrixXd* per_point) const;
   // Subnet q on the conditioning values u: fills rec (features, layers, s, exp_s), the shift t and,
   // when want_du, the derivatives of s and t with respect to u.
   void EvaluateSubnet(int q, const Eigen::Ref<const Eigen::RowVectorXd>& u, bool want_du,
@@ -183,6 +227,9 @@ class CouplingInn {
   Eigen::VectorXd parameters_;
   std::vector<Layer> layers_;               // depth + 1 layers of one subnet (offsets within it)
   std::vector<Eigen::Matrix2d> rotations_;  // one per block
+  std::vector<int> weight_offsets_, bias_offsets_;  // of layers_, for the kernels
+  InnKernels kernels_;
+  int threads_;
 };
 
 // Where images F(y) may lie: the INN works in normalised coordinates, where the sketch has mean

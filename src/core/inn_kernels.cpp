@@ -1,0 +1,495 @@
+// The INN's batched kernels for one instruction set, chosen by the build: SDDT_KERNEL_NS names the
+// namespace (baseline, avx2, avx512) and SDDT_VECTOR_BYTES the SIMD register width (16, 32, 64).
+// GCC vector extensions keep one source for every width. Everything here has internal linkage and
+// no Eigen or standard-library inline function is used (see inn_kernels.hpp), and exp, tanh, sin
+// and cos are our own branch-free polynomials, so every lane runs the same instructions.
+//
+// Per coupling and tile of points the reference (inn.cpp) and this agree to rounding: the same
+// formulas (tanh through exp, the angle-addition recurrence for the harmonics) in another order.
+#include "inn_kernels.hpp"
+
+#if !defined(SDDT_KERNEL_NS) || !defined(SDDT_VECTOR_BYTES)
+#error "inn_kernels.cpp is compiled once per instruction set with SDDT_KERNEL_NS and SDDT_VECTOR_BYTES"
+#endif
+
+namespace sddt {
+namespace inn_kernels {
+namespace SDDT_KERNEL_NS {
+namespace {
+
+typedef double vd __attribute__((vector_size(SDDT_VECTOR_BYTES)));
+typedef long long vl __attribute__((vector_size(SDDT_VECTOR_BYTES)));
+// The same, for loads and stores at any double-aligned address.
+typedef double vd_unaligned __attribute__((vector_size(SDDT_VECTOR_BYTES), aligned(8), may_alias));
+
+constexpr int kLanes = SDDT_VECTOR_BYTES / 8;
+#ifndef SDDT_TILE_VECTORS
+#define SDDT_TILE_VECTORS 4
+#endif
+constexpr int kVectors = SDDT_TILE_VECTORS;  // vectors per tile: independent chains for the FMA pipes
+constexpr int kTile = kLanes * kVectors;
+static_assert(kChunk % kTile == 0, "a chunk is a whole number of tiles");
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kInputSaturation = 3.0;  // as in inn.cpp: w = 3 tanh(u / 3)
+constexpr double kShifter = 6755399441055744.0;      // 1.5 * 2^52: x + kShifter rounds x
+constexpr long long kShifterBits = 0x4338000000000000LL;  // its bit pattern
+
+inline vd Splat(double c) { return vd{} + c; }
+inline vd Load(const double* p) { return *reinterpret_cast<const vd_unaligned*>(p); }
+inline void Store(double* p, vd x) { *reinterpret_cast<vd_unaligned*>(p) = x; }
+inline double Sum(vd x) {
+  double s = x[0];
+  for (int l = 1; l < kLanes; ++l) s += x[l];
+  return s;
+}
+
+// exp(x) for x in [-708, 709] (clamped outside; NaN stays NaN): x = n ln2 + r, |r| <= ln2 / 2,
+// Taylor to r^13 (remainder below 2e-16 relative), times 2^n built in the exponent bits.
+inline vd Exp(vd x) {
+  const vd hi = Splat(709.0), lo = Splat(-708.0);
+  x = x > hi ? hi : x;
+  x = x < lo ? lo : x;
+  const vd kd = x * 1.4426950408889634074 + kShifter;
+  const vd n = kd - kShifter;
+  const vd r = (x - n * 6.93147180369123816490e-01) - n * 1.90821492927058770002e-10;
+  vd p = Splat(1.0 / 6227020800.0);
+  p = p * r + 1.0 / 479001600.0;
+  p = p * r + 1.0 / 39916800.0;
+  p = p * r + 1.0 / 3628800.0;
+  p = p * r + 1.0 / 362880.0;
+  p = p * r + 1.0 / 40320.0;
+  p = p * r + 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  p = p * r + 1.0;
+  const vl k = reinterpret_cast<vl>(kd) - kShifterBits;
+  const vl bits = (k + 1023) << 52;
+  return p * reinterpret_cast<vd>(bits);
+}
+
+// exp(x) - 1 for x <= 0 down to -708, accurate relative to the result also near 0: with
+// exp(x) = 2^n (1 + q), exp(x) - 1 = 2^n q + (2^n - 1), exact when n = 0.
+inline vd Expm1Negative(vd x) {
+  const vd lo = Splat(-708.0);
+  x = x < lo ? lo : x;
+  const vd kd = x * 1.4426950408889634074 + kShifter;
+  const vd n = kd - kShifter;
+  const vd r = (x - n * 6.93147180369123816490e-01) - n * 1.90821492927058770002e-10;
+  vd p = Splat(1.0 / 6227020800.0);
+  p = p * r + 1.0 / 479001600.0;
+  p = p * r + 1.0 / 39916800.0;
+  p = p * r + 1.0 / 3628800.0;
+  p = p * r + 1.0 / 362880.0;
+  p = p * r + 1.0 / 40320.0;
+  p = p * r + 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  const vd q = p * r;  // exp(r) - 1
+  const vl k = reinterpret_cast<vl>(kd) - kShifterBits;
+  const vl bits = (k + 1023) << 52;
+  const vd scale = reinterpret_cast<vd>(bits);
+  return scale * q + (scale - 1.0);
+}
+
+// tanh through one exp, as the reference's hidden layers do: absolute error at rounding level.
+inline vd Tanh(vd z) { return 1.0 - 2.0 / (1.0 + Exp(2.0 * z)); }
+
+// tanh accurate relative to its value (as std::tanh, which the reference uses for the features
+// and the clamp): tanh |z| = -expm1(-2|z|) / (2 + expm1(-2|z|)), then the sign.
+inline vd TanhAccurate(vd z) {
+  const vd zero = Splat(0.0);
+  const vd a = z < zero ? -z : z;
+  const vd e = Expm1Negative(-2.0 * a);
+  const vd t = -e / (2.0 + e);
+  return z < zero ? -t : t;
+}
+
+// sin and cos of x for |x| < 2^20 or so (here |x| < 3 pi): x = q pi/2 + r, |r| <= pi/4, Taylor to
+// r^15 and r^16, then the quadrant q swaps and negates.
+inline void SinCos(vd x, vd* sin_x, vd* cos_x) {
+  const vd kd = x * 0.63661977236758134308 + kShifter;
+  const vd n = kd - kShifter;
+  const vd r = (x - n * 1.57079632673412561417e+00) - n * 6.07710050650619224932e-11;
+  const vd r2 = r * r;
+  vd ps = Splat(-1.0 / 1307674368000.0);
+  ps = ps * r2 + 1.0 / 6227020800.0;
+  ps = ps * r2 - 1.0 / 39916800.0;
+  ps = ps * r2 + 1.0 / 362880.0;
+  ps = ps * r2 - 1.0 / 5040.0;
+  ps = ps * r2 + 1.0 / 120.0;
+  ps = ps * r2 - 1.0 / 6.0;
+  const vd sr = r + r * r2 * ps;
+  vd pc = Splat(1.0 / 20922789888000.0);
+  pc = pc * r2 - 1.0 / 87178291200.0;
+  pc = pc * r2 + 1.0 / 479001600.0;
+  pc = pc * r2 - 1.0 / 3628800.0;
+  pc = pc * r2 + 1.0 / 40320.0;
+  pc = pc * r2 - 1.0 / 720.0;
+  pc = pc * r2 + 1.0 / 24.0;
+  pc = pc * r2 - 0.5;
+  const vd cr = 1.0 + r2 * pc;
+  const vl q = reinterpret_cast<vl>(kd) - kShifterBits;
+  const vl odd = (q & 1) != 0;
+  vd s = odd ? cr : sr;
+  vd c = odd ? sr : cr;
+  s = (q & 2) != 0 ? -s : s;
+  c = ((q + 1) & 2) != 0 ? -c : c;
+  *sin_x = s;
+  *cos_x = c;
+}
+
+inline vd Activate(bool silu, vd z) { return silu ? z / (1.0 + Exp(-z)) : Tanh(z); }
+
+// d act / dz from the pre-activation z and the activation a.
+inline vd ActivationDerivative(bool silu, vd z, vd a) {
+  if (!silu) return 1.0 - a * a;
+  const vd sig = 1.0 / (1.0 + Exp(-z));
+  return sig * (1.0 + z * (1.0 - sig));
+}
+
+int MaxInt(int a, int b) { return a > b ? a : b; }
+
+// Scratch of one call, in vectors: the chunk's two coordinate rows, a tile's subnet (features,
+// pre-activations and activations of every hidden layer, two cotangent rows) and one subnet's
+// lane-wise gradient accumulators.
+struct Scratch {
+  vd* row0;
+  vd* row1;
+  vd* features;
+  vd* pre;
+  vd* post;
+  vd* delta;
+  vd* delta_prev;
+  vd* grad;
+
+  Scratch(const Net& net, double* memory) {
+    vd* p = reinterpret_cast<vd*>(memory);
+    const int rows = MaxInt(net.width, net.features());
+    row0 = p;
+    p += kChunk / kLanes;
+    row1 = p;
+    p += kChunk / kLanes;
+    features = p;
+    p += net.features() * kVectors;
+    pre = p;
+    p += net.depth * net.width * kVectors;
+    post = p;
+    p += net.depth * net.width * kVectors;
+    delta = p;
+    p += rows * kVectors;
+    delta_prev = p;
+    p += rows * kVectors;
+    grad = p;
+  }
+  static std::size_t Doubles(const Net& net) {
+    const std::size_t rows = static_cast<std::size_t>(MaxInt(net.width, net.features()));
+    const std::size_t vectors =
+        2 * kChunk / kLanes + static_cast<std::size_t>(net.features()) * kVectors +
+        2 * static_cast<std::size_t>(net.depth) * net.width * kVectors + 2 * rows * kVectors +
+        static_cast<std::size_t>(net.per_subnet);
+    return vectors * kLanes;
+  }
+};
+
+// What a subnet gives for one tile: s, exp(s), t, tanh(raw / c) and dw/du.
+struct TileOut {
+  vd s[kVectors], exp_s[kVectors], t[kVectors], th[kVectors], dw[kVectors];
+};
+
+// Subnet `base` on the tile's conditioning values u (kVectors vectors): fills the scratch's
+// features and layers and `out`.
+inline void Subnet(const Net& net, const double* base, const vd* u, Scratch& w, TileOut& out) {
+  const int K = net.frequencies, W = net.width;
+  for (int v = 0; v < kVectors; ++v) {
+    const vd th = TanhAccurate(u[v] * (1.0 / kInputSaturation));
+    const vd x = kInputSaturation * th;
+    out.dw[v] = 1.0 - th * th;
+    w.features[v] = x;
+    if (K == 0) continue;
+    vd s1, c1;
+    SinCos(kPi * x, &s1, &c1);
+    vd sk = s1, ck = c1;
+    for (int k = 1; k <= K; ++k) {
+      w.features[(2 * k - 1) * kVectors + v] = sk;
+      w.features[(2 * k) * kVectors + v] = ck;
+      const vd next = sk * c1 + ck * s1;
+      ck = ck * c1 - sk * s1;
+      sk = next;
+    }
+  }
+  const vd* in = w.features;
+  int in_rows = net.features();
+  for (int l = 0; l < net.depth; ++l) {
+    const double* Wl = base + net.weight_offset[l];
+    const double* bl = base + net.bias_offset[l];
+    vd* pre = w.pre + l * W * kVectors;
+    vd* post = w.post + l * W * kVectors;
+    for (int h = 0; h < W; ++h) {
+      vd acc[kVectors];
+      for (int v = 0; v < kVectors; ++v) acc[v] = Splat(bl[h]);
+      for (int f = 0; f < in_rows; ++f) {
+        const double c = Wl[h + W * f];
+        for (int v = 0; v < kVectors; ++v) acc[v] += c * in[f * kVectors + v];
+      }
+      for (int v = 0; v < kVectors; ++v) {
+        pre[h * kVectors + v] = acc[v];
+        post[h * kVectors + v] = Activate(net.silu, acc[v]);
+      }
+    }
+    in = post;
+    in_rows = W;
+  }
+  const double* Wo = base + net.weight_offset[net.depth];
+  const double* bo = base + net.bias_offset[net.depth];
+  const double inv_clamp = 1.0 / net.clamp;
+  for (int v = 0; v < kVectors; ++v) {
+    vd raw = Splat(bo[0]), t = Splat(bo[1]);
+    for (int h = 0; h < in_rows; ++h) {
+      raw += Wo[2 * h] * in[h * kVectors + v];
+      t += Wo[2 * h + 1] * in[h * kVectors + v];
+    }
+    const vd th = TanhAccurate(raw * inv_clamp);
+    out.th[v] = th;
+    out.s[v] = net.clamp * th;
+    out.exp_s[v] = Exp(out.s[v]);
+    out.t[v] = t;
+  }
+}
+
+int Tiles(int count) { return (count + kTile - 1) / kTile; }
+
+// Deinterleaves v (2 x count) into the scratch rows, zero-padded to whole tiles.
+void SplitRows(const double* v, int count, Scratch& w) {
+  double* r0 = reinterpret_cast<double*>(w.row0);
+  double* r1 = reinterpret_cast<double*>(w.row1);
+  const int padded = Tiles(count) * kTile;
+  for (int k = 0; k < count; ++k) {
+    r0[k] = v[2 * k];
+    r1[k] = v[2 * k + 1];
+  }
+  for (int k = count; k < padded; ++k) r0[k] = r1[k] = 0.0;
+}
+
+void JoinRows(const Scratch& w, int count, double* v) {
+  const double* r0 = reinterpret_cast<const double*>(w.row0);
+  const double* r1 = reinterpret_cast<const double*>(w.row1);
+  for (int k = 0; k < count; ++k) {
+    v[2 * k] = r0[k];
+    v[2 * k + 1] = r1[k];
+  }
+}
+
+// (r0, r1) <- R (r0, r1), or R^T when transpose; R column-major.
+void Rotate(const double* R, bool transpose, int count, Scratch& w) {
+  const double a = R[0], b = transpose ? R[1] : R[2], c = transpose ? R[2] : R[1], d = R[3];
+  const int vectors = Tiles(count) * kVectors;
+  for (int k = 0; k < vectors; ++k) {
+    const vd x = w.row0[k], y = w.row1[k];
+    w.row0[k] = a * x + b * y;
+    w.row1[k] = c * x + d * y;
+  }
+}
+
+void ForwardChunk(const Net& net, double* v, int count, double* tape, double* memory) {
+  Scratch w(net, memory);
+  SplitRows(v, count, w);
+  const int tiles = Tiles(count);
+  TileOut out;
+  for (int b = 0; b < net.blocks; ++b) {
+    for (int c = 0; c < 2; ++c) {
+      const int q = 2 * b + c;
+      vd* xi = c == 0 ? w.row0 : w.row1;
+      const vd* uj = c == 0 ? w.row1 : w.row0;
+      const double* base = net.parameters + q * net.per_subnet;
+      if (tape) {
+        double* t_xi = tape + static_cast<std::size_t>(2 * q) * kChunk;
+        double* t_u = t_xi + kChunk;
+        for (int k = 0; k < tiles * kVectors; ++k) {
+          Store(t_xi + k * kLanes, xi[k]);
+          Store(t_u + k * kLanes, uj[k]);
+        }
+      }
+      for (int tile = 0; tile < tiles; ++tile) {
+        Subnet(net, base, uj + tile * kVectors, w, out);
+        vd* x = xi + tile * kVectors;
+        for (int k = 0; k < kVectors; ++k) x[k] = x[k] * out.exp_s[k] + out.t[k];
+      }
+    }
+    Rotate(net.rotations + 4 * b, false, count, w);
+  }
+  JoinRows(w, count, v);
+}
+
+void InverseChunk(const Net& net, double* v, int count, double* memory) {
+  Scratch w(net, memory);
+  SplitRows(v, count, w);
+  const int tiles = Tiles(count);
+  TileOut out;
+  for (int b = net.blocks - 1; b >= 0; --b) {
+    Rotate(net.rotations + 4 * b, true, count, w);
+    for (int c = 1; c >= 0; --c) {
+      const int q = 2 * b + c;
+      vd* xi = c == 0 ? w.row0 : w.row1;
+      const vd* uj = c == 0 ? w.row1 : w.row0;
+      const double* base = net.parameters + q * net.per_subnet;
+      for (int tile = 0; tile < tiles; ++tile) {
+        Subnet(net, base, uj + tile * kVectors, w, out);
+        vd* x = xi + tile * kVectors;
+        for (int k = 0; k < kVectors; ++k) x[k] = (x[k] - out.t[k]) / out.exp_s[k];
+      }
+    }
+  }
+  JoinRows(w, count, v);
+}
+
+// Per-point rows of one parameter for one tile: `n` valid points from `row`.
+inline void StoreRows(double* row, const vd* values, int n) {
+  if (n >= kTile) {
+    for (int v = 0; v < kVectors; ++v) Store(row + v * kLanes, values[v]);
+    return;
+  }
+  for (int k = 0; k < n; ++k) row[k] = values[k / kLanes][k % kLanes];
+}
+
+// One parameter's contribution on a tile: the lane-wise products go into its accumulator and,
+// when wanted, its per-point row.
+struct Sink {
+  vd* grad;               // lane accumulators of the subnet, or null
+  double* per_point;      // column of the subnet's first parameter at this tile's first row
+  std::int64_t ld;
+  int valid;              // points of this tile in the batch
+  inline void Add(int index, const vd* values) const {
+    if (grad) {
+      vd s = values[0];
+      for (int v = 1; v < kVectors; ++v) s += values[v];
+      grad[index] += s;
+    }
+    if (per_point) StoreRows(per_point + index * ld, values, valid);
+  }
+};
+
+void BackwardChunk(const Net& net, const double* tape, double* G, int count, double* grad,
+                   double* per_point, std::int64_t ld, std::int64_t row0, double* memory) {
+  Scratch w(net, memory);
+  SplitRows(G, count, w);
+  const int tiles = Tiles(count);
+  const int W = net.width, F = net.features(), K = net.frequencies, depth = net.depth;
+  const int P = static_cast<int>(net.per_subnet);
+  TileOut out;
+  vd values[kVectors];
+  for (int b = net.blocks - 1; b >= 0; --b) {
+    Rotate(net.rotations + 4 * b, true, count, w);
+    for (int c = 1; c >= 0; --c) {
+      const int q = 2 * b + c;
+      vd* gi_row = c == 0 ? w.row0 : w.row1;
+      vd* gj_row = c == 0 ? w.row1 : w.row0;
+      const double* base = net.parameters + q * net.per_subnet;
+      const double* t_xi = tape + static_cast<std::size_t>(2 * q) * kChunk;
+      const double* t_u = t_xi + kChunk;
+      if (grad) {
+        for (int p = 0; p < P; ++p) w.grad[p] = Splat(0.0);
+      }
+      for (int tile = 0; tile < tiles; ++tile) {
+        vd u[kVectors], xi[kVectors], g[kVectors], d_raw[kVectors];
+        for (int v = 0; v < kVectors; ++v) {
+          u[v] = Load(t_u + (tile * kVectors + v) * kLanes);
+          xi[v] = Load(t_xi + (tile * kVectors + v) * kLanes);
+          g[v] = gi_row[tile * kVectors + v];
+        }
+        Subnet(net, base, u, w, out);
+        for (int v = 0; v < kVectors; ++v) {
+          gi_row[tile * kVectors + v] = g[v] * out.exp_s[v];
+          d_raw[v] = g[v] * xi[v] * out.exp_s[v] * (1.0 - out.th[v] * out.th[v]);
+        }
+        const Sink sink{grad ? w.grad : nullptr,
+                        per_point ? per_point + (q * net.per_subnet) * ld + row0 + tile * kTile
+                                  : nullptr,
+                        ld, count - tile * kTile};
+        // Output layer: raw log-scale (row 0) and shift (row 1).
+        const int wo = net.weight_offset[depth], bo = net.bias_offset[depth];
+        const double* Wo = base + wo;
+        const vd* last = depth > 0 ? w.post + (depth - 1) * W * kVectors : w.features;
+        const vd* last_pre = depth > 0 ? w.pre + (depth - 1) * W * kVectors : w.features;
+        for (int h = 0; h < W; ++h) {
+          for (int v = 0; v < kVectors; ++v) values[v] = d_raw[v] * last[h * kVectors + v];
+          sink.Add(wo + 2 * h, values);
+          for (int v = 0; v < kVectors; ++v) values[v] = g[v] * last[h * kVectors + v];
+          sink.Add(wo + 2 * h + 1, values);
+          for (int v = 0; v < kVectors; ++v) {
+            w.delta[h * kVectors + v] =
+                (Wo[2 * h] * d_raw[v] + Wo[2 * h + 1] * g[v]) *
+                ActivationDerivative(net.silu, last_pre[h * kVectors + v], last[h * kVectors + v]);
+          }
+        }
+        sink.Add(bo, d_raw);
+        sink.Add(bo + 1, g);
+        // Hidden layers, last to first; delta holds d loss / d pre-activation of layer l.
+        for (int l = depth - 1; l >= 0; --l) {
+          const int in_rows = l == 0 ? F : W;
+          const vd* in = l == 0 ? w.features : w.post + (l - 1) * W * kVectors;
+          const double* Wl = base + net.weight_offset[l];
+          const int wl = net.weight_offset[l], bl = net.bias_offset[l];
+          for (int f = 0; f < in_rows; ++f) {
+            vd acc[kVectors];
+            for (int v = 0; v < kVectors; ++v) acc[v] = Splat(0.0);
+            for (int h = 0; h < W; ++h) {
+              for (int v = 0; v < kVectors; ++v) {
+                values[v] = w.delta[h * kVectors + v] * in[f * kVectors + v];
+              }
+              sink.Add(wl + h + W * f, values);
+              const double coefficient = Wl[h + W * f];
+              for (int v = 0; v < kVectors; ++v) acc[v] += coefficient * w.delta[h * kVectors + v];
+            }
+            for (int v = 0; v < kVectors; ++v) w.delta_prev[f * kVectors + v] = acc[v];
+          }
+          for (int h = 0; h < W; ++h) sink.Add(bl + h, w.delta + h * kVectors);
+          if (l > 0) {
+            const vd* pre = w.pre + (l - 1) * W * kVectors;
+            for (int f = 0; f < W * kVectors; ++f) {
+              w.delta[f] = w.delta_prev[f] * ActivationDerivative(net.silu, pre[f], in[f]);
+            }
+          }
+        }
+        // delta_prev holds the features' cotangent: d features / du = (1, k pi cos, -k pi sin) dw.
+        for (int v = 0; v < kVectors; ++v) {
+          vd d = w.delta_prev[v];
+          for (int k = 1; k <= K; ++k) {
+            d += (k * kPi) * (w.delta_prev[(2 * k - 1) * kVectors + v] *
+                                  w.features[(2 * k) * kVectors + v] -
+                              w.delta_prev[(2 * k) * kVectors + v] *
+                                  w.features[(2 * k - 1) * kVectors + v]);
+          }
+          gj_row[tile * kVectors + v] += d * out.dw[v];
+        }
+      }
+      if (grad) {
+        double* dst = grad + q * net.per_subnet;
+        for (int p = 0; p < P; ++p) dst[p] = Sum(w.grad[p]);
+      }
+    }
+  }
+  JoinRows(w, count, G);
+}
+
+std::size_t ScratchDoubles(const Net& net) { return Scratch::Doubles(net); }
+
+}  // namespace
+
+const Table& GetTable() {
+  static const Table table{SDDT_KERNEL_NAME, &ScratchDoubles, &ForwardChunk, &InverseChunk,
+                           &BackwardChunk};
+  return table;
+}
+
+}  // namespace SDDT_KERNEL_NS
+}  // namespace inn_kernels
+}  // namespace sddt

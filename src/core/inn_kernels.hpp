@@ -1,0 +1,69 @@
+#pragma once
+// Internal: the INN's batched kernels, written once (inn_kernels.cpp) and compiled for three
+// instruction sets (x86-64 baseline, AVX2 + FMA, AVX-512); CouplingInn picks one at run time with
+// the CPU's feature bits, so the library still runs on any x86-64. Only plain types cross this
+// boundary: the kernel objects are compiled with other -m flags and must not instantiate any
+// inline function (Eigen, the standard library) that the rest of the library shares, or the linker
+// could hand AVX-512 code to a baseline caller.
+//
+// Layout: a batch is processed in chunks of kChunk points (the last one ragged); within a chunk the
+// kernels run coupling by coupling over tiles of points held in SIMD registers (points in lanes).
+// A tape holds, per chunk and coupling, the updated coordinate before the coupling and the
+// conditioning one; the reverse pass recomputes the subnet from them (cheaper than storing its
+// layers, and the tape stays small enough for cache).
+#include <cstddef>
+#include <cstdint>
+
+namespace sddt {
+namespace inn_kernels {
+
+constexpr int kChunk = 256;
+
+// A network as the kernels see it: parameters of subnet q start at parameters + q * per_subnet;
+// layer l (0..depth; depth is the output layer) has its column-major weights at weight_offset[l]
+// and biases at bias_offset[l] within a subnet. Rotations: 4 doubles per block, column-major.
+struct Net {
+  int blocks = 0, width = 0, depth = 0, frequencies = 0;
+  double clamp = 1.0;
+  bool silu = false;
+  const double* parameters = nullptr;
+  std::int64_t per_subnet = 0;
+  const int* weight_offset = nullptr;
+  const int* bias_offset = nullptr;
+  const double* rotations = nullptr;
+  int features() const { return 1 + 2 * frequencies; }
+};
+
+// Doubles of tape per chunk.
+inline std::size_t TapeDoublesPerChunk(const Net& net) {
+  return static_cast<std::size_t>(4) * static_cast<std::size_t>(net.blocks) * kChunk;
+}
+
+struct Table {
+  const char* name;
+  // Doubles of scratch (64-byte aligned) one call on one chunk needs.
+  std::size_t (*scratch_doubles)(const Net& net);
+  // v: 2 x count, column-major (a Matrix2Xd's storage), updated in place; count <= kChunk.
+  // tape: TapeDoublesPerChunk doubles, or null.
+  void (*forward)(const Net& net, double* v, int count, double* tape, double* scratch);
+  void (*inverse)(const Net& net, double* v, int count, double* scratch);
+  // G: 2 x count cotangents of the outputs in, cotangents of the inputs out. grad (num_parameters
+  // doubles) receives this chunk's parameter gradient (overwritten), or is null. per_point, when
+  // not null, is column-major with leading dimension ld: row r of parameter p at
+  // per_point[p * ld + r], rows [row0, row0 + count) written.
+  void (*backward)(const Net& net, const double* tape, double* G, int count, double* grad,
+                   double* per_point, std::int64_t ld, std::int64_t row0, double* scratch);
+};
+
+namespace baseline {
+const Table& GetTable();
+}
+namespace avx2 {
+const Table& GetTable();
+}
+namespace avx512 {
+const Table& GetTable();
+}
+
+}  // namespace inn_kernels
+}  // namespace sddt

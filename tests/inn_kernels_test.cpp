@@ -1,0 +1,157 @@
+// The INN's fast kernels (every instruction set this CPU runs) against the reference
+// implementation: images, inverses, parameter gradients, input cotangents and per-point rows on
+// random networks and ragged batches, to tight tolerances; and repeatable results.
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "sddt/error.hpp"
+#include "sddt/inn.hpp"
+
+namespace sddt {
+namespace {
+
+InnArchitecture Arch(int blocks, int width, int depth, int fourier, Activation act) {
+  InnArchitecture a;
+  a.blocks = blocks;
+  a.width = width;
+  a.depth = depth;
+  a.fourier_frequencies = fourier;
+  a.activation = act;
+  return a;
+}
+
+// The fit's default (8 x 13-16-2 tanh), a deeper tanh net without Fourier features, a SiLU net,
+// and one with a width that is not a multiple of any vector length.
+std::vector<InnArchitecture> Architectures() {
+  return {Arch(8, 16, 1, 6, Activation::kTanh), Arch(3, 32, 2, 0, Activation::kTanh),
+          Arch(2, 12, 2, 3, Activation::kSilu), Arch(4, 7, 3, 2, Activation::kTanh)};
+}
+
+std::vector<InnKernels> SupportedKernels() {
+  std::vector<InnKernels> kernels;
+  for (InnKernels k : {InnKernels::kBaseline, InnKernels::kAvx2, InnKernels::kAvx512}) {
+    if (IsSupported(k)) kernels.push_back(k);
+  }
+  return kernels;
+}
+
+Eigen::Matrix2Xd RandomPoints(int n, double scale, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(-scale, scale);
+  Eigen::Matrix2Xd p(2, n);
+  for (int k = 0; k < n; ++k) p.col(k) << uni(rng), uni(rng);
+  return p;
+}
+
+double MaxAbs(const Eigen::MatrixXd& m) { return m.size() ? m.cwiseAbs().maxCoeff() : 0.0; }
+
+// max |a - b| relative to max(1, max |b|).
+double Difference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  EXPECT_EQ(a.rows(), b.rows());
+  EXPECT_EQ(a.cols(), b.cols());
+  if (a.rows() != b.rows() || a.cols() != b.cols()) return 1e300;
+  return MaxAbs(a - b) / std::max(1.0, MaxAbs(b));
+}
+
+TEST(InnKernels, BaselineAlwaysSupportedAndAutoResolves) {
+  EXPECT_TRUE(IsSupported(InnKernels::kBaseline));
+  EXPECT_TRUE(IsSupported(InnKernels::kReference));
+  const InnKernels best = BestInnKernels();
+  EXPECT_TRUE(best == InnKernels::kBaseline || best == InnKernels::kAvx2 ||
+              best == InnKernels::kAvx512);
+  EXPECT_TRUE(IsSupported(best));
+  CouplingInn inn;
+  inn.set_kernels(InnKernels::kReference);
+  EXPECT_EQ(inn.kernels(), InnKernels::kReference);
+  for (InnKernels k : {InnKernels::kAvx2, InnKernels::kAvx512}) {
+    if (!IsSupported(k)) {
+      EXPECT_THROW(inn.set_kernels(k), InputError);
+    }
+  }
+}
+
+TEST(InnKernels, AgreeWithTheReference) {
+  int checked = 0;
+  for (const InnArchitecture& arch : Architectures()) {
+    CouplingInn reference(arch, 3);
+    // Output weights that bend F clearly without making 16 Fourier couplings amplify rounding
+    // differences beyond the tolerances.
+    reference.Initialise(5, arch.fourier_frequencies >= 6 ? 0.03 : 0.1);
+    reference.set_kernels(InnKernels::kReference);
+    for (InnKernels kernels : SupportedKernels()) {
+      CouplingInn fast = reference;
+      fast.set_kernels(kernels);
+      for (int n : {1, 5, 37, 256, 300, 700}) {
+        SCOPED_TRACE(arch.Describe() + ", " + ToString(kernels) + ", " + std::to_string(n) +
+                     " points");
+        const Eigen::Matrix2Xd y = RandomPoints(n, 1.8, static_cast<unsigned>(n));
+        const Eigen::Matrix2Xd g = RandomPoints(n, 1.0, static_cast<unsigned>(n + 1));
+        InnTape tape_ref, tape_fast;
+        const Eigen::Matrix2Xd x_ref = reference.Forward(y, nullptr, nullptr, &tape_ref);
+        const Eigen::Matrix2Xd x_fast = fast.Forward(y, nullptr, nullptr, &tape_fast);
+        EXPECT_FALSE(tape_ref.fast);
+        EXPECT_TRUE(tape_fast.fast);
+        EXPECT_LT(Difference(x_fast, x_ref), 1e-12);
+        EXPECT_LT(Difference(fast.Forward(y), x_ref), 1e-12);
+        EXPECT_LT(Difference(fast.Inverse(x_ref), reference.Inverse(x_ref)), 1e-12);
+        EXPECT_LT(Difference(fast.Inverse(x_fast), y), 1e-11);
+
+        Eigen::VectorXd grad_ref, grad_fast;
+        Eigen::Matrix2Xd gy_ref, gy_fast;
+        Eigen::MatrixXd rows_ref, rows_fast;
+        reference.Backward(tape_ref, g, &grad_ref, &gy_ref, &rows_ref);
+        fast.Backward(tape_fast, g, &grad_fast, &gy_fast, &rows_fast);
+        EXPECT_LT(Difference(grad_fast, grad_ref), 1e-11);
+        EXPECT_LT(Difference(gy_fast, gy_ref), 1e-11);
+        EXPECT_LT(Difference(rows_fast, rows_ref), 1e-11);
+        // Each output on its own gives the same numbers as all together.
+        Eigen::VectorXd grad_only;
+        fast.Backward(tape_fast, g, &grad_only);
+        EXPECT_EQ(grad_only, grad_fast);
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 0);
+}
+
+TEST(InnKernels, RepeatableAndTapesReusable) {
+  const InnArchitecture arch = Arch(8, 16, 1, 6, Activation::kTanh);
+  CouplingInn inn(arch, 1);
+  inn.Initialise(2, 0.3);
+  const Eigen::Matrix2Xd y = RandomPoints(900, 1.5, 9), g = RandomPoints(900, 1.0, 10);
+  InnTape tape;
+  const Eigen::Matrix2Xd x1 = inn.Forward(y, nullptr, nullptr, &tape);
+  Eigen::VectorXd grad1, grad2;
+  inn.Backward(tape, g, &grad1);
+  // A shorter batch in the same tape, then the first again.
+  inn.Forward(y.leftCols(17), nullptr, nullptr, &tape);
+  EXPECT_THROW(inn.Backward(tape, g, &grad2), Error);
+  const Eigen::Matrix2Xd x2 = inn.Forward(y, nullptr, nullptr, &tape);
+  inn.Backward(tape, g, &grad2);
+  EXPECT_EQ(x1, x2);
+  EXPECT_EQ(grad1, grad2);
+  // A tape made by the kernels still serves a network switched to the reference afterwards.
+  CouplingInn switched = inn;
+  switched.set_kernels(InnKernels::kReference);
+  Eigen::VectorXd grad3;
+  switched.Backward(tape, g, &grad3);
+  EXPECT_EQ(grad3, grad1);
+}
+
+TEST(InnKernels, NonFiniteInputGivesNonFiniteOutput) {
+  CouplingInn inn(Arch(4, 16, 1, 6, Activation::kTanh), 1);
+  inn.Initialise(2, 0.3);
+  Eigen::Matrix2Xd y = RandomPoints(40, 1.0, 4);
+  y(0, 3) = std::numeric_limits<double>::quiet_NaN();
+  const Eigen::Matrix2Xd x = inn.Forward(y);
+  EXPECT_FALSE(x.col(3).allFinite());
+  EXPECT_TRUE(x.col(2).allFinite());
+  EXPECT_TRUE(x.col(4).allFinite());
+}
+
+}  // namespace
+}  // namespace sddt
