@@ -1,5 +1,5 @@
 // sddt fit SKETCH [--solver ...] [--blocks K --width W --depth D] [--seed S] [--max-time SEC]
-//                 [--samples N] -o MODEL.json
+//                 [--samples N] [--threads N] -o MODEL.json
 // Validates first (an inadmissible sketch is refused with the validate report, exit 3), fits with
 // progress on a terminal, writes the model only on success, prints the brief summary (--json: the
 // full summary).
@@ -13,12 +13,14 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "sddt/atomic_file.hpp"
 #include "command.hpp"
 #include "sketch_input.hpp"
 #include "sddt/admissibility.hpp"
 #include "sddt/fit.hpp"
+#include "sddt/inn.hpp"
 #include "sddt/sketch.hpp"
 
 namespace sddt::cli {
@@ -31,6 +33,7 @@ struct FitCliOptions {
   bool json = false, quiet = false, no_phases = false, no_coarse_to_fine = false, strict = false,
        no_correspondence = false;
   CLI::Option* blocks_option = nullptr;
+  int threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 };
 
 Command SetupFit(CLI::App& app) {
@@ -66,6 +69,11 @@ Command SetupFit(CLI::App& app) {
                   "Wall-time budget in seconds for reading, validating and fitting the sketch "
                   "(the learned cycle's evaluation and the model's writing follow it)")
       ->transform(PositiveNumber())
+      ->capture_default_str();
+  sub->add_option("--threads", o->threads,
+                  "Threads of the network's batched passes (default: all cores); the fit is "
+                  "identical for any count")
+      ->transform(IntegerIn(1, 1024))
       ->capture_default_str();
   sub->add_option("--max-iterations", o->fit.max_iterations,
                   "Evaluation budget of the whole staged fit; 0: the solver's default")
@@ -105,6 +113,7 @@ Command SetupFit(CLI::App& app) {
   sub->add_flag("-q,--quiet", o->quiet, "No progress output");
   return {sub, [o]() {
             const auto command_start = std::chrono::steady_clock::now();
+            SetDefaultInnThreads(o->threads);
             const SketchInput input = LoadSketchInput(o->sketch, ParseDepthMode(o->depth_mode));
             AdmissibilityOptions admissibility;
             admissibility.max_gap_fraction = o->max_gap;
