@@ -1,6 +1,8 @@
 // Kernels of the learned policy for two or three architecture sizes: one f(x) query (the 1 kHz
-// control loop; target <= 5 us for the fit's default architecture), a batch of 1e5 queries, F and
-// F^-1 batches, and the per-point parameter Jacobian for 400 points.
+// control loop; target <= 2 us for the fit's default architecture), a batch of 1e5 queries, F and
+// F^-1 batches, one fit evaluation (taped forward and reverse pass of 1 000 points), the reverse
+// pass alone, and the per-point parameter Jacobian for 400 points. The INN benchmarks take a
+// second argument: 0 the reference implementation, 1 the fast kernels, measured in the same run.
 //   build-*/bench/policy_bench --benchmark_counters_tabular=true
 #include <random>
 #include <string>
@@ -38,7 +40,9 @@ sddt::Model RandomModel(int index) {
   const InnArchitecture arch = Architecture(index);
   sddt::Model model = sddt::Model::Identity(1.0, Eigen::Vector2d::Zero(), arch);
   sddt::CouplingInn inn(arch);
-  inn.Initialise(1, 0.3);
+  // 16 Fourier couplings with output weights of 0.3 are not invertible in double precision on the
+  // cycle (Policy refuses them); a query costs the same for any weights.
+  inn.Initialise(1, arch.fourier_frequencies >= 6 ? 0.05 : 0.3);
   model.parameters = inn.parameters();
   return model;
 }
@@ -86,29 +90,83 @@ void BM_PolicyVelocityBatch(benchmark::State& state) {
 }
 BENCHMARK(BM_PolicyVelocityBatch)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
-void BM_InnForwardBatch(benchmark::State& state) {
+// Second argument of the INN benchmarks: 0 the reference implementation (the kernels before the
+// fast ones), 1 the fast kernels this CPU runs (kAuto), so one run measures both side by side.
+sddt::CouplingInn BenchInn(const benchmark::State& state) {
   sddt::CouplingInn inn(Architecture(static_cast<int>(state.range(0))));
   inn.Initialise(1, 0.3);
+  inn.set_kernels(state.range(1) == 0 ? sddt::InnKernels::kReference : sddt::InnKernels::kAuto);
+  return inn;
+}
+
+void LabelKernels(benchmark::State& state, const sddt::CouplingInn& inn) {
+  state.SetLabel(std::string(state.range(1) == 0 ? "reference" : sddt::ToString(sddt::BestInnKernels())) +
+                 ", " + inn.architecture().Describe());
+  state.counters["parameters"] = inn.architecture().NumParameters();
+}
+
+void BM_InnForwardBatch(benchmark::State& state) {
+  const sddt::CouplingInn inn = BenchInn(state);
   const Eigen::Matrix2Xd points = Points2(100000);
   for (auto _ : state) benchmark::DoNotOptimize(inn.Forward(points).data());
   state.SetItemsProcessed(state.iterations() * points.cols());
-  Label(state, inn.architecture());
+  LabelKernels(state, inn);
 }
-BENCHMARK(BM_InnForwardBatch)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_InnForwardBatch)
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_InnInverseBatch(benchmark::State& state) {
-  sddt::CouplingInn inn(Architecture(static_cast<int>(state.range(0))));
-  inn.Initialise(1, 0.3);
+  const sddt::CouplingInn inn = BenchInn(state);
   const Eigen::Matrix2Xd points = Points2(100000);
   for (auto _ : state) benchmark::DoNotOptimize(inn.Inverse(points).data());
   state.SetItemsProcessed(state.iterations() * points.cols());
-  Label(state, inn.architecture());
+  LabelKernels(state, inn);
 }
-BENCHMARK(BM_InnInverseBatch)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_InnInverseBatch)->ArgsProduct({{0, 1, 2, 3}, {0, 1}})->Unit(benchmark::kMillisecond);
+
+// What one evaluation of the fit costs (HausdorffProblem::WeightedGradient's network share): a
+// taped forward pass of 1 000 points, then the reverse pass with the parameter gradient and the
+// input cotangents. Items are points.
+void BM_InnFitEvaluation1000(benchmark::State& state) {
+  const sddt::CouplingInn inn = BenchInn(state);
+  const Eigen::Matrix2Xd points = Points2(1000);
+  const Eigen::Matrix2Xd g = Points2(1000) * 0.1;
+  sddt::InnTape tape;
+  Eigen::VectorXd grad;
+  Eigen::Matrix2Xd grad_y;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(inn.Forward(points, nullptr, nullptr, &tape).data());
+    inn.Backward(tape, g, &grad, &grad_y);
+    benchmark::DoNotOptimize(grad.data());
+  }
+  state.SetItemsProcessed(state.iterations() * points.cols());
+  LabelKernels(state, inn);
+}
+BENCHMARK(BM_InnFitEvaluation1000)
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
+
+// The reverse pass alone (parameter gradient and input cotangents) on a tape of 1 000 points.
+void BM_InnBackward1000(benchmark::State& state) {
+  const sddt::CouplingInn inn = BenchInn(state);
+  const Eigen::Matrix2Xd points = Points2(1000);
+  const Eigen::Matrix2Xd g = Points2(1000) * 0.1;
+  sddt::InnTape tape;
+  inn.Forward(points, nullptr, nullptr, &tape);
+  Eigen::VectorXd grad;
+  Eigen::Matrix2Xd grad_y;
+  for (auto _ : state) {
+    inn.Backward(tape, g, &grad, &grad_y);
+    benchmark::DoNotOptimize(grad.data());
+  }
+  state.SetItemsProcessed(state.iterations() * points.cols());
+  LabelKernels(state, inn);
+}
+BENCHMARK(BM_InnBackward1000)->ArgsProduct({{3, 4}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 void BM_InnParameterJacobian400(benchmark::State& state) {
-  sddt::CouplingInn inn(Architecture(static_cast<int>(state.range(0))));
-  inn.Initialise(1, 0.3);
+  const sddt::CouplingInn inn = BenchInn(state);
   const Eigen::Matrix2Xd points = Points2(400);
   Eigen::MatrixXd J;
   for (auto _ : state) {
@@ -116,9 +174,11 @@ void BM_InnParameterJacobian400(benchmark::State& state) {
     benchmark::DoNotOptimize(J.data());
   }
   state.SetItemsProcessed(state.iterations() * points.cols());
-  Label(state, inn.architecture());
+  LabelKernels(state, inn);
 }
-BENCHMARK(BM_InnParameterJacobian400)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_InnParameterJacobian400)
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
