@@ -206,8 +206,10 @@ struct TileOut {
 };
 
 // Subnet `base` on the tile's conditioning values u (kVectors vectors): fills the scratch's
-// features and layers and `out`.
-inline void Subnet(const Net& net, const double* base, const vd* u, Scratch& w, TileOut& out) {
+// features and layers and `out`. Not inlined: the forward, inverse and reverse passes then run
+// the same instructions (contracted multiply-adds included), so F^-1 undoes F up to the affine
+// steps' rounding, as in the reference.
+__attribute__((noinline)) void Subnet(const Net& net, const double* base, const vd* u, Scratch& w, TileOut& out) {
   const int K = net.frequencies, W = net.width;
   for (int v = 0; v < kVectors; ++v) {
     const vd th = TanhAccurate(u[v] * (1.0 / kInputSaturation));
