@@ -9,19 +9,12 @@
 
 #include "sddt/error.hpp"
 #include "sddt/inn.hpp"
+#include "testing/architectures.hpp"
 
 namespace sddt {
 namespace {
 
-InnArchitecture Arch(int blocks, int width, int depth, int fourier, Activation act) {
-  InnArchitecture a;
-  a.blocks = blocks;
-  a.width = width;
-  a.depth = depth;
-  a.fourier_frequencies = fourier;
-  a.activation = act;
-  return a;
-}
+using sddt::testing::Arch;
 
 // The fit's default (8 x 13-16-2 tanh), a deeper tanh net without Fourier features, a SiLU net,
 // and one with a width that is not a multiple of any vector length.

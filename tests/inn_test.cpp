@@ -1,6 +1,7 @@
 // Property tests of the coupling INN, instantiated for several architectures: exact inverse,
 // every derivative against central finite differences, log-determinant, single-point paths.
 #include "sddt/inn.hpp"
+#include "testing/architectures.hpp"
 
 #include <cmath>
 #include <cstdint>
@@ -22,15 +23,7 @@ struct InnCase {
   double output_scale;  // standard deviation of the output layers' random weights
 };
 
-InnArchitecture Arch(int blocks, int width, int depth, int fourier, Activation act) {
-  InnArchitecture a;
-  a.blocks = blocks;
-  a.width = width;
-  a.depth = depth;
-  a.fourier_frequencies = fourier;
-  a.activation = act;
-  return a;
-}
+using sddt::testing::Arch;
 
 class InnProperties : public ::testing::TestWithParam<InnCase> {
  protected:

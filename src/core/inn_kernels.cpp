@@ -44,15 +44,23 @@ inline double Sum(vd x) {
   return s;
 }
 
-// exp(x) for x in [-708, 709] (clamped outside; NaN stays NaN): x = n ln2 + r, |r| <= ln2 / 2,
-// Taylor to r^13 (remainder below 2e-16 relative), times 2^n built in the exponent bits.
-inline vd Exp(vd x) {
-  const vd hi = Splat(709.0), lo = Splat(-708.0);
-  x = x > hi ? hi : x;
-  x = x < lo ? lo : x;
+// x = n ln2 + r with |r| <= ln2 / 2 (Cody-Waite, two constants): r, and 2^n built in the
+// exponent bits.
+struct Ln2Reduced {
+  vd r, scale;
+};
+inline Ln2Reduced ReduceByLn2(vd x) {
   const vd kd = x * 1.4426950408889634074 + kShifter;
   const vd n = kd - kShifter;
   const vd r = (x - n * 6.93147180369123816490e-01) - n * 1.90821492927058770002e-10;
+  const vl k = reinterpret_cast<vl>(kd) - kShifterBits;
+  const vl bits = (k + 1023) << 52;
+  return {r, reinterpret_cast<vd>(bits)};
+}
+
+// (exp(r) - 1) / r by Taylor to r^12 (so exp(r) = 1 + r p to r^13, remainder below 2e-16
+// relative for |r| <= ln2 / 2).
+inline vd ExpQuotient(vd r) {
   vd p = Splat(1.0 / 6227020800.0);
   p = p * r + 1.0 / 479001600.0;
   p = p * r + 1.0 / 39916800.0;
@@ -65,11 +73,16 @@ inline vd Exp(vd x) {
   p = p * r + 1.0 / 24.0;
   p = p * r + 1.0 / 6.0;
   p = p * r + 0.5;
-  p = p * r + 1.0;
-  p = p * r + 1.0;
-  const vl k = reinterpret_cast<vl>(kd) - kShifterBits;
-  const vl bits = (k + 1023) << 52;
-  return p * reinterpret_cast<vd>(bits);
+  return p * r + 1.0;
+}
+
+// exp(x) for x in [-708, 709] (clamped outside; NaN stays NaN).
+inline vd Exp(vd x) {
+  const vd hi = Splat(709.0), lo = Splat(-708.0);
+  x = x > hi ? hi : x;
+  x = x < lo ? lo : x;
+  const Ln2Reduced t = ReduceByLn2(x);
+  return (ExpQuotient(t.r) * t.r + 1.0) * t.scale;
 }
 
 // exp(x) - 1 for x <= 0 down to -708, accurate relative to the result also near 0: with
@@ -77,27 +90,9 @@ inline vd Exp(vd x) {
 inline vd Expm1Negative(vd x) {
   const vd lo = Splat(-708.0);
   x = x < lo ? lo : x;
-  const vd kd = x * 1.4426950408889634074 + kShifter;
-  const vd n = kd - kShifter;
-  const vd r = (x - n * 6.93147180369123816490e-01) - n * 1.90821492927058770002e-10;
-  vd p = Splat(1.0 / 6227020800.0);
-  p = p * r + 1.0 / 479001600.0;
-  p = p * r + 1.0 / 39916800.0;
-  p = p * r + 1.0 / 3628800.0;
-  p = p * r + 1.0 / 362880.0;
-  p = p * r + 1.0 / 40320.0;
-  p = p * r + 1.0 / 5040.0;
-  p = p * r + 1.0 / 720.0;
-  p = p * r + 1.0 / 120.0;
-  p = p * r + 1.0 / 24.0;
-  p = p * r + 1.0 / 6.0;
-  p = p * r + 0.5;
-  p = p * r + 1.0;
-  const vd q = p * r;  // exp(r) - 1
-  const vl k = reinterpret_cast<vl>(kd) - kShifterBits;
-  const vl bits = (k + 1023) << 52;
-  const vd scale = reinterpret_cast<vd>(bits);
-  return scale * q + (scale - 1.0);
+  const Ln2Reduced t = ReduceByLn2(x);
+  const vd q = ExpQuotient(t.r) * t.r;  // exp(r) - 1
+  return t.scale * q + (t.scale - 1.0);
 }
 
 // tanh through one exp, as the reference's hidden layers do: absolute error at rounding level.
