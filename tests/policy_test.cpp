@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "sddt/policy.hpp"
+#include "testing/architectures.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -233,15 +234,7 @@ struct JacobianCase {
   double output_scale;
 };
 
-InnArchitecture Arch(int blocks, int width, int depth, int fourier, Activation activation) {
-  InnArchitecture a;
-  a.blocks = blocks;
-  a.width = width;
-  a.depth = depth;
-  a.fourier_frequencies = fourier;
-  a.activation = activation;
-  return a;
-}
+using sddt::testing::Arch;
 
 class PolicyJacobian : public ::testing::TestWithParam<JacobianCase> {};
 
