@@ -255,9 +255,30 @@ bool HausdorffProblem::CycleIsInvertible(const Eigen::VectorXd& x, int samples,
   SetTheta(x);
   Eigen::Matrix2Xd y(2, samples);
   for (int j = 0; j < samples; ++j) y.col(j) = Circle(kTwoPi * j / samples);
-  const ImageCheck check = CheckImages(inn_, y, inn_.Forward(y));
-  if (!check.ok() && why) *why = check.reason;
-  return check.ok();
+  const Eigen::Matrix2Xd images = inn_.Forward(y);
+  const ImageCheck check = CheckImages(inn_, y, images);
+  if (!check.ok()) {
+    if (why) *why = check.reason;
+    return false;
+  }
+  // CheckImages allows a round trip off by 1e-6; a result that barely passes at these phases can
+  // fail between them, where the final evaluation samples the cycle densely (seen on oak-leaf: a
+  // whole fit lost to "the image of the circle is unusable"). Ask for 100 times less.
+  const Eigen::Matrix2Xd back = inn_.Inverse(images);
+  for (int j = 0; j < samples; ++j) {
+    const double scale = std::max({1.0, images.col(j).norm(), y.col(j).norm()});
+    const double error = (back.col(j) - y.col(j)).norm();
+    if (!(error <= kRoundTripMargin * scale)) {
+      if (why) {
+        *why = "the round trip F^-1(F(c)) is off by " + ShortestNumber(error) +
+               " at phase " + ShortestNumber(kTwoPi * j / samples) + ", more than the " +
+               ShortestNumber(kRoundTripMargin) +
+               " a fit's result must keep (100 times inside what a model file allows)";
+      }
+      return false;
+    }
+  }
+  return true;
 }
 
 Eigen::Matrix2Xd HausdorffProblem::LearnedCycle(const Eigen::VectorXd& x, int n) const {

@@ -97,6 +97,9 @@ class HausdorffProblem {
 
   // Whether F at x is invertible in double precision on `samples` equal phases of the base cycle
   // (sddt::CheckImages: the check a model file must pass when read); else why not.
+  // Also false when a round trip F^-1(F(c)) is off by more than kRoundTripMargin (relative), 100
+  // times inside CheckImages' bound, so that the result passes that check between the phases too.
+  static constexpr double kRoundTripMargin = 1e-8;
   bool CycleIsInvertible(const Eigen::VectorXd& x, int samples, std::string* why) const;
   // The learned cycle F(C) at n equal phases (normalised units).
   Eigen::Matrix2Xd LearnedCycle(const Eigen::VectorXd& x, int n) const;

@@ -3,6 +3,7 @@
 // narrow channel or thin lobes, which a Hausdorff objective alone folds over, fit well.
 #include "staged_driver.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -166,6 +167,44 @@ TEST(StagedDriver, AStageThatBreaksInvertibilityIsRejected) {
   EXPECT_EQ(result.x, x0);
   EXPECT_EQ(result.termination, FitTermination::kFailure);
   EXPECT_NE(result.message.find("rejected"), std::string::npos) << result.message;
+}
+
+// The guard keeps a margin inside the model file's round-trip bound: between a fresh network and
+// a saturated one, scaled weights give one that CheckImages accepts at the checked phases and the
+// guard still refuses.
+TEST(StagedDriver, TheInvertibilityGuardKeepsAMarginInsideTheModelsBound) {
+  const InnArchitecture architecture = FitOptions::DefaultArchitecture();
+  HausdorffProblem problem(SmallEllipseSetup(), architecture);
+  CouplingInn inn(architecture, 0);
+  inn.Initialise(0, 0.05);
+  const Eigen::VectorXd base = inn.parameters();
+  Eigen::Matrix2Xd y(2, 1024);
+  for (int j = 0; j < 1024; ++j) y.col(j) << std::cos(kTwoPi * j / 1024), std::sin(kTwoPi * j / 1024);
+  bool found = false;
+  for (double factor = 1.0; factor < 1e4 && !found; factor *= 1.05) {
+    const Eigen::VectorXd theta = factor * base;
+    inn.set_parameters(theta);
+    const Eigen::Matrix2Xd images = inn.Forward(y);
+    if (!CheckImages(inn, y, images).ok()) {
+      ADD_FAILURE() << "past the model's bound at factor " << factor << " before the margin";
+      break;
+    }
+    const Eigen::Matrix2Xd back = inn.Inverse(images);
+    double worst = 0.0;
+    for (int j = 0; j < 1024; ++j)
+      worst = std::max(worst, (back.col(j) - y.col(j)).norm() /
+                                  std::max({1.0, images.col(j).norm(), y.col(j).norm()}));
+    std::string why;
+    const bool accepted = problem.CycleIsInvertible(problem.InitialVariables(theta), 1024, &why);
+    if (worst <= HausdorffProblem::kRoundTripMargin) {
+      EXPECT_TRUE(accepted) << why;
+      continue;
+    }
+    EXPECT_FALSE(accepted) << "round trip " << worst;
+    EXPECT_NE(why.find("round trip"), std::string::npos) << why;
+    found = true;
+  }
+  EXPECT_TRUE(found) << "no scaled network between the margin and the model's bound";
 }
 
 // A budget spent before the first stage leaves the start (the identity's circle): usable, not
