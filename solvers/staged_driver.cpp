@@ -96,6 +96,14 @@ StageBackend SmoothStages() {
   };
   return smooth;
 }
+
+// The smooth stages, then the minimax finish with `dual` solving its subproblem.
+StageBackend SmoothStagesThenFinish(std::string name, const std::string& dual) {
+  StageBackend backend = SmoothStages();
+  backend.name = std::move(name);
+  backend.finish = MakeMinimaxFinish(dual);
+  return backend;
+}
 #endif
 
 }  // namespace
@@ -145,27 +153,15 @@ StageBackend MakeStageBackend(Solver solver) {
       return NloptProgram("auglag");
     case Solver::kLbfgsSmooth:
       return SmoothStages();
-    case Solver::kDefault: {
+    case Solver::kDefault:
       // The smooth stages and the minimax finish with NLopt's MMA on its dual (solvers/README.md:
       // the median exact H over the paper's eight shapes falls by a third for under 1 s).
-      StageBackend backend = SmoothStages();
-      backend.name = "default";
-      backend.finish = MakeMinimaxFinish("mma");
-      return backend;
-    }
-    case Solver::kSmoothMma: {
-      StageBackend backend = SmoothStages();
-      backend.name = "smooth+mma";
-      backend.finish = MakeMinimaxFinish("mma");
-      return backend;
-    }
+      return SmoothStagesThenFinish("default", "mma");
+    case Solver::kSmoothMma:
+      return SmoothStagesThenFinish("smooth+mma", "mma");
 #if defined(SDDT_WITH_IPOPT)
-    case Solver::kSmoothIpopt: {
-      StageBackend backend = SmoothStages();
-      backend.name = "smooth+ipopt";
-      backend.finish = MakeMinimaxFinish("ipopt");
-      return backend;
-    }
+    case Solver::kSmoothIpopt:
+      return SmoothStagesThenFinish("smooth+ipopt", "ipopt");
 #endif
 #endif
     default:
