@@ -6,26 +6,21 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <set>
 #include <sstream>
 #include <string>
-#include <tuple>
 #include <vector>
 
-#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Fuzzy_sphere.h>
 #include <CGAL/Kd_tree.h>
-#include <CGAL/Polygon_2.h>
 #include <CGAL/Search_traits_2.h>
 #include <CGAL/Search_traits_adapter.h>
-#include <CGAL/box_intersection_d.h>
-#include <CGAL/intersections.h>
 #include <CGAL/property_map.h>
 #include <boost/iterator/counting_iterator.hpp>
 #include <nlohmann/json.hpp>
 
+#include "crossings_internal.hpp"
 #include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 #include "sddt/model.hpp"
@@ -40,11 +35,7 @@ static_assert(kMinSketchScale == Model::kMinScale && kMaxSketchScale == Model::k
 namespace {
 
 using Epick = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Epeck = CGAL::Exact_predicates_exact_constructions_kernel;
 constexpr size_t kMaxReportedCrossings = 100;
-// A scribble can cross itself O(n^2) times; past this many locations the search stops
-// constructing intersections and the count becomes a lower bound.
-constexpr size_t kMaxCrossingLocations = 2000;
 
 std::string Num(double v) {
   char buf[64];
@@ -56,92 +47,6 @@ std::string Percent(double fraction) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.3g%%", 100.0 * fraction);
   return buf;
-}
-
-// Crossings and touchings of the polyline's segments (closed: the last joins the first), found
-// from the pairs of segments whose bounding boxes meet, with exact intersections. Each location is
-// reported once per pair of distinct passes of the curve through it.
-std::vector<Crossing> FindCrossings(const Eigen::Matrix2Xd& p, bool closed, size_t* total,
-                                    bool* truncated) {
-  const int m = static_cast<int>(p.cols());
-  const int num_segments = closed ? m : m - 1;
-  std::vector<Epeck::Point_2> v;
-  v.reserve(static_cast<size_t>(m));
-  for (int i = 0; i < m; ++i) v.emplace_back(p(0, i), p(1, i));
-  std::vector<Epeck::Segment_2> segments;
-  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 2, int>;
-  std::vector<Box> boxes;
-  for (int k = 0; k < num_segments; ++k) {
-    segments.emplace_back(v[static_cast<size_t>(k)], v[static_cast<size_t>((k + 1) % m)]);
-    const Eigen::Vector2d a = p.col(k), b = p.col((k + 1) % m);
-    boxes.emplace_back(CGAL::Bbox_2(std::min(a.x(), b.x()), std::min(a.y(), b.y()),
-                                    std::max(a.x(), b.x()), std::max(a.y(), b.y())),
-                       k);
-  }
-  auto adjacent = [&](int i, int j) {
-    return std::abs(i - j) == 1 || (closed && std::abs(i - j) == num_segments - 1);
-  };
-  // Location -> segments through it (exact points, so grouping is exact).
-  std::map<Epeck::Point_2, std::set<int>> at;
-  auto add = [&](const Epeck::Point_2& x, int i, int j) {
-    auto& s = at[x];
-    s.insert(i);
-    s.insert(j);
-  };
-  CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& a, const Box& b) {
-    if (at.size() >= kMaxCrossingLocations) {
-      *truncated = true;
-      return;
-    }
-    const int i = a.info(), j = b.info();
-    const auto& si = segments[static_cast<size_t>(i)];
-    const auto& sj = segments[static_cast<size_t>(j)];
-    if (!CGAL::do_intersect(si, sj)) return;
-    const auto result = CGAL::intersection(si, sj);
-    if (!result) return;
-    if (const Epeck::Point_2* x = boost::get<Epeck::Point_2>(&*result)) {
-      if (adjacent(i, j)) return;  // neighbours share their common vertex and nothing else
-      add(*x, i, j);
-    } else if (const Epeck::Segment_2* s = boost::get<Epeck::Segment_2>(&*result)) {
-      // Overlapping segments: the curve runs back over itself. Report the overlap's ends (for
-      // neighbours, the end that is not their shared vertex).
-      for (const auto& end : {s->source(), s->target()}) {
-        const bool shared_vertex = adjacent(i, j) && (end == si.source() || end == si.target()) &&
-                                   (end == sj.source() || end == sj.target());
-        if (!shared_vertex) add(end, i, j);
-      }
-    }
-  });
-  std::vector<Crossing> crossings;
-  for (const auto& [x, through] : at) {
-    // Passes of the curve through x: a pass through a vertex consists of the two segments meeting
-    // there and is named by the segment ending at the vertex.
-    std::map<int, bool> passes;  // name -> passes through a vertex
-    for (const int k : through) {
-      const auto& s = segments[static_cast<size_t>(k)];
-      if (x == s.target()) {
-        passes[k] = true;
-      } else if (x == s.source()) {
-        const int before = k > 0 ? k - 1 : (closed ? num_segments - 1 : -1);
-        passes[before >= 0 ? before : k] = true;
-      } else {
-        passes.emplace(k, false);
-      }
-    }
-    if (passes.size() < 2) continue;
-    const Eigen::Vector2d point(CGAL::to_double(x.x()), CGAL::to_double(x.y()));
-    for (auto a = passes.begin(); a != passes.end(); ++a) {
-      for (auto b = std::next(a); b != passes.end(); ++b) {
-        ++*total;
-        if (crossings.size() >= kMaxReportedCrossings) continue;
-        crossings.push_back({point, a->first, b->first, a->second || b->second});
-      }
-    }
-  }
-  std::sort(crossings.begin(), crossings.end(), [](const Crossing& a, const Crossing& b) {
-    return std::tie(a.segment_i, a.segment_j) < std::tie(b.segment_i, b.segment_j);
-  });
-  return crossings;
 }
 
 // Collinear up to round-off: every point within 1e-10 of the extent from the line through the
@@ -268,11 +173,14 @@ bool AdmissibilityOptions::IsValid(std::string* why) const {
   if (!(min_area_ratio >= 0.0 && min_area_ratio < 1.0)) {
     return fail("min_area_ratio must be in [0, 1), got " + Num(min_area_ratio));
   }
+  std::string repair_why;
+  if (!repair.IsValid(&repair_why)) return fail("repair: " + repair_why);
   return true;
 }
 
 AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
-                                       const AdmissibilityOptions& options) {
+                                       const AdmissibilityOptions& options,
+                                       const std::vector<int>& stroke_starts) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("AdmissibilityOptions: " + why);
   AdmissibilityReport report;
@@ -287,27 +195,81 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
   }
 
   // Clean-up: exact consecutive duplicates, and an exact repeat of the first point at the end.
+  const Eigen::Index n = points.cols();
+  for (size_t k = 0; k < stroke_starts.size(); ++k) {
+    const int before = k == 0 ? 0 : stroke_starts[k - 1];
+    if (stroke_starts[k] <= before || stroke_starts[k] >= n) {
+      throw InputError("stroke " + std::to_string(k + 2) + " starts at point " +
+                       std::to_string(stroke_starts[k]) + ": expected a start after point " +
+                       std::to_string(before) + " and before " + std::to_string(n));
+    }
+  }
   std::vector<Eigen::Index> kept;
+  std::vector<int> starts;  // stroke starts as positions in kept
+  size_t next_start = 0;
   int duplicates = 0;
-  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const bool starts_stroke = next_start < stroke_starts.size() && i == stroke_starts[next_start];
+    if (starts_stroke) ++next_start;
     if (!kept.empty() && points.col(i) == points.col(kept.back())) {
       ++duplicates;
+      // A stroke starting exactly where the last one ended continues it.
       continue;
     }
+    if (starts_stroke && !kept.empty()) starts.push_back(static_cast<int>(kept.size()));
     kept.push_back(i);
   }
   bool explicitly_closed = false;
   if (kept.size() > 1 && points.col(kept.back()) == points.col(kept.front())) {
     kept.pop_back();
     explicitly_closed = true;
+    while (!starts.empty() && starts.back() >= static_cast<int>(kept.size())) starts.pop_back();
   }
   if (duplicates > 0) {
     report.warnings.push_back("removed " + std::to_string(duplicates) +
                               " exact consecutive duplicate point" + (duplicates == 1 ? "" : "s"));
   }
-  const int m = static_cast<int>(kept.size());
-  Eigen::Matrix2Xd p(2, m);
-  for (int k = 0; k < m; ++k) p.col(k) = points.col(kept[static_cast<size_t>(k)]);
+  Eigen::Matrix2Xd p(2, static_cast<Eigen::Index>(kept.size()));
+  for (size_t k = 0; k < kept.size(); ++k)
+    p.col(static_cast<Eigen::Index>(k)) = points.col(kept[k]);
+
+  // The hand-drawing repairs (or, with repair off, only the strict join of strokes that meet).
+  if (options.repair.enabled || !starts.empty()) {
+    StrokeInput input;
+    input.points = p;
+    input.stroke_starts = starts;
+    input.explicitly_closed = explicitly_closed;
+    input.max_gap_fraction = options.max_gap_fraction;
+    const RepairedStroke repaired = RepairStroke(input, options.repair);
+    auto caller_index = [&kept](int k) {
+      return k < 0 ? -1 : static_cast<int>(kept[static_cast<size_t>(k)]);
+    };
+    for (StrokeRepair r : repaired.repairs) {
+      r.first = caller_index(r.first);
+      r.last = caller_index(r.last);
+      report.repairs.push_back(r);
+    }
+    if (!repaired.errors.empty()) {
+      report.points = static_cast<int>(kept.size());
+      report.errors = repaired.errors;
+      return report;
+    }
+    std::vector<Eigen::Index> mapped(repaired.source.size());
+    for (size_t k = 0; k < mapped.size(); ++k)
+      mapped[k] = kept[static_cast<size_t>(repaired.source[k])];
+    kept = std::move(mapped);
+    p = repaired.points;
+    explicitly_closed = explicitly_closed || repaired.closed_at_crossing;
+    constexpr size_t kListed = 5;
+    for (size_t k = 0; k < report.repairs.size() && k < kListed; ++k)
+      report.warnings.push_back("repaired the stroke: " + report.repairs[k].description);
+    if (report.repairs.size() > kListed) {
+      report.warnings.push_back(
+          "repaired the stroke: " + std::to_string(report.repairs.size() - kListed) +
+          " more repairs (listed in the JSON report)");
+    }
+  }
+  const int m = static_cast<int>(p.cols());
   report.points = m;
 
   // Distinct points, counted only up to min_points (what the check needs): a sort of every point
@@ -336,13 +298,13 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
   const double extent = (p.rowwise().maxCoeff() - p.rowwise().minCoeff()).stableNorm();
   const double magnitude = p.cwiseAbs().maxCoeff();
   if (!(extent >= kMinSketchScale && extent >= kMinExtentRelative * magnitude)) {
-    report.errors.push_back("degenerate: the sketch spans " + Num(extent) + ", less than " +
-                            (extent < kMinSketchScale ? Num(kMinSketchScale)
-                                                      : Num(kMinExtentRelative) +
-                                                            " of its largest coordinate " +
-                                                            Num(magnitude)) +
-                            ": too small to be fitted in double precision (shift it towards the "
-                            "origin or scale it up)");
+    report.errors.push_back(
+        "degenerate: the sketch spans " + Num(extent) + ", less than " +
+        (extent < kMinSketchScale
+             ? Num(kMinSketchScale)
+             : Num(kMinExtentRelative) + " of its largest coordinate " + Num(magnitude)) +
+        ": too small to be fitted in double precision (shift it towards the "
+        "origin or scale it up)");
     return report;
   }
   if (AllCollinear(p)) {
@@ -374,14 +336,13 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
   }
 
   // Simple: CGAL's exact predicate decides; the crossing search locates.
-  std::vector<Epick::Point_2> vertices;
-  for (int k = 0; k < m; ++k) vertices.emplace_back(p(0, k), p(1, k));
-  const bool polygon_simple = CGAL::Polygon_2<Epick>(vertices.begin(), vertices.end()).is_simple();
+  const bool polygon_simple = internal::IsSimplePolygon(p);
   size_t total = 0;
   bool truncated = false;
   if (!polygon_simple || !report.closed) {
     // Map segment names back to the caller's point indices.
-    report.crossings = FindCrossings(p, report.closed, &total, &truncated);
+    report.crossings =
+        internal::FindCrossings(p, report.closed, kMaxReportedCrossings, &total, &truncated);
     for (Crossing& c : report.crossings) {
       c.segment_i = static_cast<int>(kept[static_cast<size_t>(c.segment_i)]);
       c.segment_j = static_cast<int>(kept[static_cast<size_t>(c.segment_j)]);
@@ -401,6 +362,19 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
         (total > report.crossings.size()
              ? "; the first " + std::to_string(report.crossings.size()) + " are listed"
              : ""));
+    // The segment that closes a gap is not drawn: say so when it is the one that crosses.
+    const int closing_segment = m > 0 ? static_cast<int>(kept.back()) : -1;
+    const bool gap_crosses = report.closed && !explicitly_closed && report.gap > 0.0 &&
+                             std::any_of(report.crossings.begin(), report.crossings.end(),
+                                         [closing_segment](const Crossing& x) {
+                                           return x.segment_j == closing_segment;
+                                         });
+    if (gap_crosses) {
+      report.errors.push_back("segment " + std::to_string(closing_segment) +
+                              " is the gap closed automatically (the straight line from the last "
+                              "point back to the first): it crosses the stroke, so end the "
+                              "stroke nearer its start");
+    }
   }
 
   if (report.closed && report.simple) {
@@ -444,6 +418,16 @@ std::string AdmissibilityReport::ToJson() const {
   j["perimeter"] = perimeter;
   j["warnings"] = warnings;
   j["errors"] = errors;
+  nlohmann::ordered_json fixes = nlohmann::ordered_json::array();
+  for (const StrokeRepair& r : repairs) {
+    fixes.push_back({{"kind", ToString(r.kind)},
+                     {"point", {r.point.x(), r.point.y()}},
+                     {"size", r.size},
+                     {"area", r.area},
+                     {"points", {r.first, r.last}},
+                     {"description", r.description}});
+  }
+  j["repairs"] = fixes;
   return j.dump(2);
 }
 
@@ -485,10 +469,10 @@ SurfaceSketch SurfaceSketch::FromReport(const AdmissibilityReport& report,
   }
   if (!X_WS.matrix().allFinite()) throw InputError("surface sketch: X_WS is not finite");
   if (!(X_WS.translation().cwiseAbs().maxCoeff() <= kMaxSketchCoordinate)) {
-    throw InputError("surface sketch: the surface frame's origin " +
-                     Num(X_WS.translation().cwiseAbs().maxCoeff()) +
-                     " is outside the coordinate range |x|, |y|, |z| <= " +
-                     Num(kMaxSketchCoordinate));
+    throw InputError(
+        "surface sketch: the surface frame's origin " +
+        Num(X_WS.translation().cwiseAbs().maxCoeff()) +
+        " is outside the coordinate range |x|, |y|, |z| <= " + Num(kMaxSketchCoordinate));
   }
   SurfaceSketch sketch;
   sketch.points_ = report.cleaned;

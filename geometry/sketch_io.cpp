@@ -1,6 +1,5 @@
 // Sketch readers (CSV, JSON) and the CSV writer. Every error names file:line.
 
-
 #include <algorithm>
 #include <cctype>
 #include <charconv>
@@ -74,17 +73,28 @@ std::vector<std::string> SplitRow(const std::string& row) {
 
 // Drops exact consecutive duplicates (not the closing repeat of the first point, which
 // CheckAdmissibility handles) and records them in the notes.
+// `stroke_starts`: where each stroke after the first begins in `points`; a start that falls on a
+// dropped duplicate moves to the next kept point.
 Sketch Finish(const std::vector<Eigen::Vector2d>& points, const std::vector<int>& lines,
-              const std::string& source) {
+              const std::string& source, const std::vector<size_t>& stroke_starts = {}) {
   Sketch sketch;
   sketch.source = source;
   std::vector<int> dropped;
   std::vector<Eigen::Vector2d> kept;
+  size_t next_start = 0;
+  bool pending_start = false;
   for (size_t i = 0; i < points.size(); ++i) {
+    if (next_start < stroke_starts.size() && stroke_starts[next_start] == i) {
+      pending_start = true;
+      ++next_start;
+    }
     if (!kept.empty() && points[i] == kept.back()) {
       dropped.push_back(lines[i]);
       continue;
     }
+    if (pending_start && !kept.empty())
+      sketch.stroke_starts.push_back(static_cast<int>(kept.size()));
+    pending_start = false;
     kept.push_back(points[i]);
     sketch.lines.push_back(lines[i]);
   }
@@ -158,15 +168,23 @@ class SketchSax {
       top_is_object_ = true;
       return true;
     }
-    if (depth_ == 1 && top_is_object_ && !in_points_value_) return ++skip_, true;  // another key
+    if (depth_ == 1 && top_is_object_ && !in_points_value_ && !in_strokes_value_)
+      return ++skip_, true;  // another key
     Fail(source_, CurrentLine(), ExpectedHere("an object"));
   }
   bool key(json::string_t& k) {
     if (skip_ > 0) return true;
     in_points_value_ = (k == "points");
-    if (in_points_value_) {
-      if (saw_points_) Fail(source_, CurrentLine(), "duplicate key \"points\"");
-      saw_points_ = true;
+    in_strokes_value_ = (k == "strokes");
+    if (in_points_value_ || in_strokes_value_) {
+      const bool again = in_points_value_ ? saw_points_ : saw_strokes_;
+      if (again) Fail(source_, CurrentLine(), "duplicate key \"" + k + "\"");
+      if (in_points_value_ ? saw_strokes_ : saw_points_) {
+        Fail(source_, CurrentLine(),
+             "both \"points\" and \"strokes\": give the sketch as one or the other");
+      }
+      saw_points_ = saw_points_ || in_points_value_;
+      saw_strokes_ = saw_strokes_ || in_strokes_value_;
     }
     return true;
   }
@@ -183,8 +201,18 @@ class SketchSax {
       return true;
     }
     if (depth_ == 1) {
+      if (in_strokes_value_) {
+        depth_ = kInStrokes;
+        return true;
+      }
       if (!in_points_value_) return ++skip_, true;
       depth_ = 2;
+      return true;
+    }
+    if (depth_ == kInStrokes) {  // one stroke: an array of points
+      depth_ = 2;
+      stroke_starts_.push_back(points_.size());
+      stroke_line_ = CurrentLine();
       return true;
     }
     if (depth_ == 2) {
@@ -209,9 +237,23 @@ class SketchSax {
       depth_ = 2;
       return true;
     }
+    if (depth_ == 2 && in_strokes_value_) {
+      if (stroke_starts_.back() == points_.size()) {
+        Fail(source_, stroke_line_,
+             "stroke " + std::to_string(stroke_starts_.size()) +
+                 " is empty: expected [[x, y], ...]");
+      }
+      depth_ = kInStrokes;
+      return true;
+    }
     if (depth_ == 2) {
       depth_ = top_is_object_ ? 1 : 0;
       in_points_value_ = false;
+      return true;
+    }
+    if (depth_ == kInStrokes) {
+      depth_ = 1;
+      in_strokes_value_ = false;
       return true;
     }
     return true;
@@ -239,11 +281,22 @@ class SketchSax {
   }
 
   void Check() const {
-    if (!saw_points_)
-      Fail(source_, 1, "expected a JSON object with a \"points\" array [[x, y], ...]");
+    if (!saw_points_ && !saw_strokes_) {
+      Fail(source_, 1,
+           "expected a JSON object with a \"points\" array [[x, y], ...] or a \"strokes\" array "
+           "[[[x, y], ...], ...]");
+    }
+    if (saw_strokes_ && points_.empty())
+      Fail(source_, 1, "\"strokes\" is empty: expected [[[x, y], ...], ...]");
     if (points_.empty()) Fail(source_, 1, "\"points\" is empty: expected [[x, y], ...]");
   }
   const std::vector<Eigen::Vector2d>& points() const { return points_; }
+  // Where each stroke after the first begins (indices into points()).
+  std::vector<size_t> stroke_starts() const {
+    return stroke_starts_.size() > 1
+               ? std::vector<size_t>(stroke_starts_.begin() + 1, stroke_starts_.end())
+               : std::vector<size_t>{};
+  }
   const std::vector<int>& lines() const { return lines_; }
 
  private:
@@ -273,17 +326,21 @@ class SketchSax {
       return "point " + std::to_string(points_.size()) + ": expected " +
              (depth_ == 2 ? "[x, y]" : "a number") + ", found " + found;
     }
+    if (depth_ == kInStrokes)
+      return "\"strokes\" must be an array of strokes [[[x, y], ...], ...], found " + found;
+    if (depth_ == 1 && in_strokes_value_)
+      return "\"strokes\" must be an array of strokes [[[x, y], ...], ...], found " + found;
     if (depth_ == 1) return "\"points\" must be an array [[x, y], ...], found " + found;
     return "expected a JSON object with a \"points\" array, found " + found;
   }
   bool Scalar(const std::string& what) {
     if (skip_ > 0) return true;
-    if (depth_ == 1 && !in_points_value_) return true;  // value of another key
+    if (depth_ == 1 && !in_points_value_ && !in_strokes_value_) return true;  // another key
     Fail(source_, TokenLine(), ExpectedHere(what));
   }
   bool Number(double v) {
     if (skip_ > 0) return true;
-    if (depth_ == 1 && !in_points_value_) return true;
+    if (depth_ == 1 && !in_points_value_ && !in_strokes_value_) return true;
     if (depth_ != 3) Fail(source_, TokenLine(), ExpectedHere("a number"));
     if (!std::isfinite(v)) {
       Fail(source_, TokenLine(),
@@ -296,9 +353,15 @@ class SketchSax {
   const std::string& text_;
   const std::string& source_;
   const char** last_read_;
-  int depth_ = 0;  // 0 top, 1 in the top object, 2 in the points array, 3 in one point
-  int skip_ = 0;   // nesting depth inside a value we ignore
+  // 0 top, 1 in the top object, 2 in a points array (or one stroke), 3 in one point, kInStrokes
+  // in the strokes array.
+  static constexpr int kInStrokes = 4;
+  int depth_ = 0;
+  int skip_ = 0;  // nesting depth inside a value we ignore
   bool top_is_object_ = false, in_points_value_ = false, saw_points_ = false;
+  bool in_strokes_value_ = false, saw_strokes_ = false;
+  std::vector<size_t> stroke_starts_;
+  int stroke_line_ = 0;
   std::vector<double> row_;
   int row_line_ = 0;
   std::vector<Eigen::Vector2d> points_;
@@ -390,7 +453,7 @@ Sketch ParseJson(const std::string& text, const std::string& source) {
   TrackingIterator end(text.data() + text.size(), &last_read);
   nlohmann::json::sax_parse(begin, end, &sax);
   sax.Check();
-  return Finish(sax.points(), sax.lines(), source);
+  return Finish(sax.points(), sax.lines(), source, sax.stroke_starts());
 }
 
 bool LooksLikeJson(const std::string& text) {

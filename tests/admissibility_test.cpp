@@ -148,7 +148,15 @@ TEST(Admissibility, RepeatedVertexIsATouching) {
 TEST(Admissibility, SpiralCrossesItsClosingChord) {
   const int n = 200;
   const Eigen::Matrix2Xd s = testing::SpiralCrossingChord(n);
-  const AdmissibilityReport r = CheckAdmissibility(s);
+  // Its end runs 0.3 rad past its start, beside it: a hand-drawn overshoot, which the repair
+  // trims; the strict check locates the crossing of its closing chord.
+  const AdmissibilityReport repaired = CheckAdmissibility(s);
+  EXPECT_TRUE(repaired.admissible) << repaired.ToText();
+  ASSERT_EQ(repaired.repairs.size(), 1u) << repaired.ToText();
+  EXPECT_EQ(repaired.repairs[0].kind, StrokeRepair::Kind::kOvershoot);
+  AdmissibilityOptions strict;
+  strict.repair.enabled = false;
+  const AdmissibilityReport r = CheckAdmissibility(s, strict);
   EXPECT_TRUE(r.closed) << Joined(r.errors);
   EXPECT_LT(r.gap_fraction, 0.05);
   EXPECT_FALSE(r.simple);

@@ -60,14 +60,17 @@ sleep 1  # let the first frames be shown
 
 # Without a window manager the window sits where Qt put it; move in screen coordinates.
 eval "$(xdotool getwindowgeometry --shell "$win")"
-# A closed egg-shaped loop of 90 mouse positions around the image centre, drawn with button 1.
-moves=$(awk 'BEGIN { for (k = 0; k <= 90; ++k) { t = 2 * 3.14159265 * k / 90;
-  printf "mousemove %d %d sleep 0.02 ", X + 320 + 160 * cos(t), Y + 240 - 110 * sin(t) * (1 + 0.25 * cos(t)) } }' X="$X" Y="$Y")
+# An egg-shaped loop around the image centre drawn as a hand does, with button 1: 97 mouse
+# positions with 1-2 px of jitter, ending 7 % past its start (an overshoot the repair trims).
+moves=$(awk 'BEGIN { for (k = 0; k <= 96; ++k) { t = 2 * 3.14159265 * k / 90;
+  jx = 1.6 * sin(7.3 * k); jy = 1.6 * cos(5.1 * k + 1);
+  printf "mousemove %d %d sleep 0.02 ", X + 320 + 160 * cos(t) + jx, Y + 240 - 110 * sin(t) * (1 + 0.25 * cos(t)) + jy } }' X="$X" Y="$Y")
 # shellcheck disable=SC2086  # $moves is a list of xdotool commands
 xdotool mousemove $((X + 480)) $((Y + 240)) sleep 0.2 mousedown 1 sleep 0.1 $moves sleep 0.1 mouseup 1
 wait_for "stroke of" 20
 sleep 0.5
 xdotool key Return
+wait_for "repaired: trimmed an overshoot" 20
 wait_for "fit started" 20
 wait_for "fit done" 180
 xdotool key s

@@ -36,7 +36,8 @@ Command SetupEval(CLI::App& app) {
             const Model model = LoadModel(o->model);
             const SketchInput input = LoadSketchInput(o->sketch, ParseDepthMode(o->depth_mode));
             // The same clean-up as fit (closing a small gap, dropping duplicates) when it applies.
-            const AdmissibilityReport report = CheckAdmissibility(input.points);
+            const AdmissibilityReport report =
+                CheckAdmissibility(input.points, {}, input.stroke_starts);
             const Eigen::Matrix2Xd& sketch = report.admissible ? report.cleaned : input.points;
             const CycleEvaluation e = EvaluateCycle(model, sketch);
             const Verdict verdict = JudgeCycle(e, o->verdict);

@@ -31,6 +31,7 @@ struct FitCliOptions {
   std::string sketch, output, summary_path, depth_mode = "plane", solver = "default";
   FitOptions fit;
   double max_gap = 0.05;
+  StrokeRepairOptions repair;
   bool json = false, quiet = false, no_phases = false, no_coarse_to_fine = false, strict = false,
        no_correspondence = false;
   CLI::Option* blocks_option = nullptr;
@@ -104,6 +105,7 @@ Command SetupFit(CLI::App& app) {
   sub->add_option("--max-gap", o->max_gap, "Largest closing gap, as a fraction of the perimeter")
       ->transform(NumberIn(0.0, 1.0))
       ->capture_default_str();
+  AddRepairOptions(sub, &o->repair);
   sub->add_option("--depth-mode", o->depth_mode, "Scene input: plane | z | range")
       ->capture_default_str();
   sub->add_option("--tolerance", o->fit.verdict.max_hausdorff_normalised,
@@ -123,7 +125,9 @@ Command SetupFit(CLI::App& app) {
             const SketchInput input = LoadSketchInput(o->sketch, ParseDepthMode(o->depth_mode));
             AdmissibilityOptions admissibility;
             admissibility.max_gap_fraction = o->max_gap;
-            const AdmissibilityReport report = CheckAdmissibility(input.points, admissibility);
+            admissibility.repair = o->repair;
+            const AdmissibilityReport report =
+                CheckAdmissibility(input.points, admissibility, input.stroke_starts);
             if (!report.admissible) {
               std::cerr << "sddt fit: " << o->sketch << " is not an admissible sketch:\n"
                         << report.ToText();

@@ -58,7 +58,8 @@ Command SetupGallery(CLI::App& app) {
               const std::string& model_path = o->pairs[2 * i];
               const Model model = LoadModel(model_path);
               const SketchInput input = LoadSketchInput(o->pairs[2 * i + 1], DepthMode::kPlane);
-              const AdmissibilityReport report = CheckAdmissibility(input.points);
+              const AdmissibilityReport report =
+                  CheckAdmissibility(input.points, {}, input.stroke_starts);
               PlotOptions options;
               options.width = options.height = o->tile;
               options.legend = false;

@@ -47,7 +47,8 @@ Command SetupPlot(CLI::App& app) {
             if (!o->sketch.empty()) {
               const SketchInput input = LoadSketchInput(o->sketch, ParseDepthMode(o->depth_mode));
               // The same clean-up as fit and eval (closing a small gap, dropping duplicates).
-              const AdmissibilityReport report = CheckAdmissibility(input.points);
+              const AdmissibilityReport report =
+                  CheckAdmissibility(input.points, {}, input.stroke_starts);
               sketch = report.admissible ? report.cleaned : input.points;
             }
             const Plot plot = RenderPlot(model, sketch, options);

@@ -9,6 +9,11 @@
 #include <Eigen/Geometry>
 
 #include "sddt/projector.hpp"
+#include "sddt/stroke_repair.hpp"
+
+namespace CLI {
+class App;
+}
 
 namespace sddt::cli {
 
@@ -17,8 +22,14 @@ struct SketchInput {
   Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();  // surface frame (scenes)
   std::string kind;                                        // "sketch", "scene" or "image"
   std::vector<std::string> notes;
+  std::vector<int> stroke_starts;  // a sketch in several strokes (Sketch::stroke_starts)
 };
 
 SketchInput LoadSketchInput(const std::string& path, DepthMode depth = DepthMode::kPlane);
+
+// --no-repair and the repair thresholds (--repair-loop-span, --repair-loop-area, --repair-spike,
+// --repair-hesitation, --repair-closing, --repair-stroke-gap), shared by validate and fit so they
+// clean a stroke alike. `repair` must outlive the parse.
+void AddRepairOptions(CLI::App* sub, StrokeRepairOptions* repair);
 
 }  // namespace sddt::cli

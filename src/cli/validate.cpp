@@ -1,6 +1,6 @@
-// sddt validate SKETCH [--json] [--max-gap FRACTION]: is the sketch a simple closed curve the fit
-// can reach? Exit 0 admissible (possibly after the reported clean-up), 3 inadmissible, 1
-// unreadable.
+// sddt validate SKETCH [--json] [--max-gap FRACTION] [--no-repair]: is the sketch a simple closed
+// curve the fit can reach, once the hand-drawing noise is repaired? Exit 0 admissible (possibly
+// after the reported clean-up and repairs), 3 inadmissible, 1 unreadable.
 #include <iostream>
 #include <memory>
 
@@ -42,12 +42,17 @@ Command SetupValidate(CLI::App& app) {
                   "of itself")
       ->capture_default_str()
       ->transform(NumberIn(0.0, 0.49));
+  AddRepairOptions(sub, &options->admissibility.repair);
   sub->footer(
+      "A hand-drawn stroke is repaired first (an overshoot trimmed at its closing crossing, "
+      "negligible jitter loops cut off, hesitations merged, spikes removed, strokes joined); "
+      "each repair is reported (\"repairs\" in --json) and --no-repair turns them off.\n"
       "Exit status: 0 admissible (possibly after the reported clean-up), 3 inadmissible, "
       "1 unreadable file.");
   return {sub, [options]() {
             const SketchInput input = LoadSketchInput(options->sketch);
-            AdmissibilityReport report = CheckAdmissibility(input.points, options->admissibility);
+            AdmissibilityReport report =
+                CheckAdmissibility(input.points, options->admissibility, input.stroke_starts);
             // What the reader did (duplicates removed, outline extracted, pixels projected).
             report.warnings.insert(report.warnings.begin(), input.notes.begin(), input.notes.end());
             if (options->json) {

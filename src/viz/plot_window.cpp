@@ -166,9 +166,10 @@ std::string StatusLine(const WindowState& s) {
   if (s.stroke.empty()) return "draw a closed loop with the left mouse button";
   if (s.pressed || !s.check) return "drawing: " + std::to_string(s.stroke.size()) + " points";
   const AdmissibilityReport& r = *s.check;
-  std::snprintf(buf, sizeof buf, "%d points, gap %.1f%%%s, %d crossing%s", r.points,
+  std::snprintf(buf, sizeof buf, "%d points, gap %.1f%%%s, %d crossing%s, %d repair%s", r.points,
                 100 * r.gap_fraction, r.closed ? "" : " (too large)",
-                static_cast<int>(r.crossings.size()), r.crossings.size() == 1 ? "" : "s");
+                static_cast<int>(r.crossings.size()), r.crossings.size() == 1 ? "" : "s",
+                static_cast<int>(r.repairs.size()), r.repairs.size() == 1 ? "" : "s");
   return std::string(buf) + (r.admissible ? "  |  Enter: fit" : "  |  not admissible: redraw");
 }
 
@@ -178,7 +179,10 @@ void StartFit(WindowState& s) {
     return;
   }
   Scene scene = s.options->scene;
-  scene.pixels = StrokeMatrix(s.stroke);
+  // The stroke as repaired where it was drawn (pixels: the thresholds are relative to the drawing),
+  // then checked again on the surface.
+  scene.pixels = s.check->cleaned;
+  for (const StrokeRepair& r : s.check->repairs) Say(s, "repaired: " + r.description);
   scene.depth_z.reset();
   scene.range.reset();
   try {
@@ -256,7 +260,10 @@ void PollFit(WindowState& s, const cv::Mat& background) {
   s.model->provenance_json = provenance.dump();
   s.summary = s.job->summary;
   Scene scene = s.options->scene;
-  scene.pixels = StrokeMatrix(s.stroke);
+  // The stroke as repaired where it was drawn (pixels: the thresholds are relative to the drawing),
+  // then checked again on the surface.
+  scene.pixels = s.check->cleaned;
+  for (const StrokeRepair& r : s.check->repairs) Say(s, "repaired: " + r.description);
   try {
     s.overlay =
         plot_internal::ToMat(RenderOverlay(*s.model, scene, plot_internal::FromMat(background)));
@@ -309,8 +316,15 @@ cv::Mat Frame(const WindowState& s, const cv::Mat& background) {
     const int w = std::max(2, static_cast<int>(std::lround(2 / s.scale)));
     if (s.stroke.size() >= 2) {
       const bool ok = s.check && s.check->admissible && !s.pressed;
+      const bool repaired = ok && !s.check->repairs.empty();
+      // A repaired stroke: what was drawn in grey under the curve that will be fitted.
       plot_internal::DrawPixelPath(canvas, StrokeMatrix(s.stroke), false,
-                                   ok ? cv::Scalar(40, 160, 40) : cv::Scalar(0, 140, 255), w);
+                                   repaired ? cv::Scalar(150, 150, 150)
+                                   : ok     ? cv::Scalar(40, 160, 40)
+                                            : cv::Scalar(0, 140, 255),
+                                   repaired ? std::max(1, w - 1) : w);
+      if (repaired)
+        plot_internal::DrawPixelPath(canvas, s.check->cleaned, true, cv::Scalar(40, 160, 40), w);
     }
     if (s.check && !s.pressed && s.stroke.size() >= 2) {
       // The gap between the last and the first point: grey when it is closed automatically.
@@ -319,6 +333,13 @@ cv::Mat Frame(const WindowState& s, const cv::Mat& background) {
       for (const Crossing& c : s.check->crossings)
         cv::circle(canvas, cv::Point2d(c.point.x(), c.point.y()), 4 * w, cv::Scalar(30, 30, 220), w,
                    cv::LINE_AA);
+      // Each repair where it was made, named.
+      for (const StrokeRepair& r : s.check->repairs) {
+        const cv::Point2d at(r.point.x(), r.point.y());
+        cv::circle(canvas, at, 5 * w, cv::Scalar(220, 120, 30), w, cv::LINE_AA);
+        cv::putText(canvas, ToString(r.kind), at + cv::Point2d(6.0 * w, -4.0 * w),
+                    plot_internal::kFontFace(), 0.4 * w, cv::Scalar(220, 120, 30), 1, cv::LINE_AA);
+      }
     }
   }
   cv::Mat shown;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <random>
 #include <vector>
 
 namespace sddt::testing {
@@ -180,6 +181,57 @@ Eigen::Matrix2Xd Comb(int teeth, double tooth_width, double tooth_length, double
     }
   }
   return Subdivided(corners, spacing);
+}
+
+Eigen::Matrix2Xd HandStroke(const Eigen::Matrix2Xd& outline, const HandStrokeParams& params,
+                            Eigen::Vector2d* spike_tip) {
+  const Eigen::Index n = outline.cols();
+  std::vector<double> s(static_cast<size_t>(n) + 1, 0.0);
+  for (Eigen::Index k = 0; k < n; ++k)
+    s[static_cast<size_t>(k) + 1] =
+        s[static_cast<size_t>(k)] + (outline.col((k + 1) % n) - outline.col(k)).norm();
+  const double perimeter = s.back();
+  auto at = [&](double a) {
+    a = std::fmod(a, perimeter);
+    if (a < 0) a += perimeter;
+    const auto it = std::upper_bound(s.begin(), s.end(), a);
+    const Eigen::Index k =
+        std::min<Eigen::Index>(static_cast<Eigen::Index>(it - s.begin()) - 1, n - 1);
+    const double seg = s[static_cast<size_t>(k) + 1] - s[static_cast<size_t>(k)];
+    const double t = seg > 0 ? (a - s[static_cast<size_t>(k)]) / seg : 0.0;
+    return Eigen::Vector2d(outline.col(k) + t * (outline.col((k + 1) % n) - outline.col(k)));
+  };
+  std::mt19937_64 rng(params.seed);
+  std::lognormal_distribution<double> gap(0.0, 0.5);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const double run = (1.0 + params.overshoot - params.undershoot) * perimeter;
+  std::vector<double> arcs{0.0};
+  for (int k = 1; k < params.points; ++k) arcs.push_back(arcs.back() + gap(rng));
+  for (double& a : arcs) a = params.start * perimeter + a * run / arcs.back();
+  std::vector<Eigen::Vector2d> stroke;
+  const int hesitation =
+      params.hesitation_at >= 0 ? static_cast<int>(params.hesitation_at * params.points) : -1;
+  const int spike = params.spike > 0 ? static_cast<int>(params.spike_at * params.points) : -1;
+  for (int k = 0; k < params.points; ++k) {
+    const double a = arcs[static_cast<size_t>(k)];
+    const Eigen::Vector2d p = at(a) + params.jitter * Eigen::Vector2d(noise(rng), noise(rng));
+    stroke.push_back(p);
+    if (k == hesitation) {
+      for (int h = 0; h < 20; ++h)
+        stroke.push_back(
+            p + 0.4 * Eigen::Vector2d(noise(rng), noise(rng)).cwiseMax(-1.0).cwiseMin(1.0));
+    }
+    if (k == spike) {
+      const Eigen::Vector2d tangent = (at(a + 0.5) - at(a - 0.5)).normalized();
+      const Eigen::Vector2d normal(tangent.y(), -tangent.x());  // outward for a ccw outline
+      stroke.push_back(p + params.spike * normal + 0.15 * tangent);
+      if (spike_tip != nullptr) *spike_tip = stroke.back();
+      stroke.push_back(p + 0.3 * tangent);
+    }
+  }
+  Eigen::Matrix2Xd out(2, static_cast<Eigen::Index>(stroke.size()));
+  for (size_t k = 0; k < stroke.size(); ++k) out.col(static_cast<Eigen::Index>(k)) = stroke[k];
+  return out;
 }
 
 }  // namespace sddt::testing

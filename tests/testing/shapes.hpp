@@ -63,4 +63,21 @@ Eigen::Matrix2Xd Transformed(const Eigen::Matrix2Xd& points, double s,
 // The points in reverse order (drawn the other way round).
 Eigen::Matrix2Xd Reversed(const Eigen::Matrix2Xd& points);
 
+// A stroke shaped like mouse or touch input along a closed outline (units: the outline's, read as
+// pixels): `points` samples at uneven arc-length gaps (log-normal, sigma 0.5) starting at phase
+// `start` (a fraction of the perimeter), running (1 + overshoot - undershoot) times round, with
+// Gaussian jitter of `jitter` px. Optionally a hesitation (20 points dithering within 0.4 px at
+// the fraction `hesitation_at` of the stroke) and a back-tracking spike `spike` px long along
+// the outward normal at `spike_at` (the stroke goes out and comes back 0.3 px further on).
+struct HandStrokeParams {
+  int points = 600;
+  double start = 0.0, overshoot = 0.0, undershoot = 0.0, jitter = 0.0;
+  double hesitation_at = -1.0;  // < 0: none
+  double spike = 0.0, spike_at = 0.5;
+  unsigned seed = 1;
+};
+// `spike_tip`, when given, receives the spike's tip (unchanged without a spike).
+Eigen::Matrix2Xd HandStroke(const Eigen::Matrix2Xd& outline, const HandStrokeParams& params,
+                            Eigen::Vector2d* spike_tip = nullptr);
+
 }  // namespace sddt::testing

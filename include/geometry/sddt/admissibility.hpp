@@ -12,6 +12,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "sddt/stroke_repair.hpp"
+
 namespace sddt {
 
 struct AdmissibilityOptions {
@@ -28,6 +30,10 @@ struct AdmissibilityOptions {
   int min_points = 5;
   // Smallest isoperimetric ratio 4 pi area / perimeter^2 (1 for a circle).
   double min_area_ratio = 1e-3;
+  // What a hand-drawn stroke is cleaned of before the checks (sddt/stroke_repair.hpp): an
+  // overshoot, jitter loops, hesitations, spikes, pen lifts. repair.enabled = false is the strict
+  // check (`--no-repair`).
+  StrokeRepairOptions repair;
 
   bool IsValid(std::string* why) const;
 };
@@ -50,20 +56,27 @@ struct AdmissibilityReport {
   int points = 0;                  // points after clean-up
   double area = 0, perimeter = 0;  // enclosed |area| and closed perimeter, sketch units
   std::vector<std::string> warnings, errors;
+  // What the stroke repair did (empty when the stroke needed none, or with repair off); point
+  // indices in it are the caller's.
+  std::vector<StrokeRepair> repairs;
   Eigen::Matrix2Xd cleaned;  // closed, duplicates removed, ready to fit; empty when inadmissible
 
   // The JSON of `sddt validate --json`: {"admissible", "closed", "gap", "simple", "crossings":
   // [{"point": [x, y], "segments": [i, j]}], "orientation", "points", "area", "perimeter",
-  // "warnings", "errors"} plus "gap_fraction" and "touching" per crossing.
+  // "warnings", "errors"} plus "gap_fraction" and "touching" per crossing, and "repairs": [{"kind",
+  // "point": [x, y], "size", "area", "points": [first, last], "description"}].
   std::string ToJson() const;
   std::string ToText() const;
 };
 
 // Decides admissibility of the sketch points (in drawing order, the first point not repeated or
-// repeated exactly at the end). Non-finite points make the sketch inadmissible (an error).
-// Throws sddt::InputError for invalid options.
+// repeated exactly at the end), after the stroke repair (options.repair). `stroke_starts`: where
+// each stroke after the first begins, for a sketch drawn in several strokes (Sketch::
+// stroke_starts); empty for one. Non-finite points make the sketch inadmissible (an error).
+// Throws sddt::InputError for invalid options or stroke starts.
 AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
-                                       const AdmissibilityOptions& options = {});
+                                       const AdmissibilityOptions& options = {},
+                                       const std::vector<int>& stroke_starts = {});
 
 // A sketch on the surface that passed CheckAdmissibility: what the fit takes. Only Prepare makes
 // one, so a SurfaceSketch is validated exactly once, with the options its maker chose, and `sddt
@@ -78,8 +91,7 @@ class SurfaceSketch {
                                const AdmissibilityOptions& options = {},
                                AdmissibilityReport* report = nullptr);
   // The same from a report of CheckAdmissibility(points, options) the caller already has.
-  static SurfaceSketch FromReport(const AdmissibilityReport& report,
-                                  const Eigen::Isometry3d& X_WS,
+  static SurfaceSketch FromReport(const AdmissibilityReport& report, const Eigen::Isometry3d& X_WS,
                                   const AdmissibilityOptions& options);
 
   const Eigen::Matrix2Xd& points() const { return points_; }  // closed, cleaned (report.cleaned)

@@ -38,11 +38,15 @@ struct Sketch {
   std::string source;              // file name (or the name given to the stream readers)
   std::vector<std::string> notes;  // clean-up done while reading, e.g. removed duplicates
   std::vector<int> lines;          // 1-based source line of each point (same size as points)
+  // A sketch drawn in several strokes (JSON "strokes"): where each stroke after the first begins,
+  // indices into points; empty for one stroke. CheckAdmissibility joins them.
+  std::vector<int> stroke_starts;
 };
 
 // Reads a sketch, choosing the format by content ('{' or '[' first: JSON, else CSV). CSV: one
 // "x,y" per line (a comma, or else whitespace, between the two numbers), an optional header line,
-// '#' comments and blank lines. JSON: {"points": [[x, y], ...]} (or a bare [[x, y], ...]).
+// '#' comments and blank lines. JSON: {"points": [[x, y], ...]} (or a bare [[x, y], ...]), or a
+// sketch drawn in several strokes, {"strokes": [[[x, y], ...], ...]}.
 // Throws sddt::InputError naming file:line (unreadable or empty file, non-numeric token, NaN or
 // Inf, a row with other than two columns, no points).
 // The file is read by ReadInputFile (sddt/input_file.hpp): at most 256 MiB, a directory is

@@ -1,0 +1,391 @@
+// Hand-drawn strokes: the repairs accept what a person draws (overshoot, undershoot, jitter
+// loops, hesitation, spikes, pen lifts) and still refuse what they meant (a figure-eight, a
+// double tracing, a real loop).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "sddt/admissibility.hpp"
+#include "sddt/error.hpp"
+#include "sddt/polyline_distance.hpp"
+#include "sddt/sketch.hpp"
+#include "sddt/stroke_repair.hpp"
+#include "testing/shapes.hpp"
+
+namespace sddt {
+namespace {
+
+using testing::HandStroke;
+using testing::HandStrokeParams;
+
+const std::string kSilhouettes = std::string(SDDT_SOURCE_DIR) + "/datasets/silhouettes/";
+constexpr double kPi = 3.14159265358979323846;
+
+Eigen::Matrix2Xd Outline(const std::string& name) {
+  return ReadSketch(kSilhouettes + name + ".csv").points;
+}
+
+std::vector<std::string> AllSilhouettes() {
+  std::vector<std::string> names;
+  std::ifstream in(kSilhouettes + "manifest.csv");
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line))
+    if (!line.empty()) names.push_back(line.substr(0, line.find(',')));
+  return names;
+}
+
+int Count(const AdmissibilityReport& r, StrokeRepair::Kind kind) {
+  return static_cast<int>(std::count_if(r.repairs.begin(), r.repairs.end(),
+                                        [kind](const StrokeRepair& x) { return x.kind == kind; }));
+}
+
+AdmissibilityOptions NoRepair() {
+  AdmissibilityOptions o;
+  o.repair.enabled = false;
+  return o;
+}
+
+// Hausdorff distance between the closed curve and the closed outline (both directions).
+double DistanceTo(const Eigen::Matrix2Xd& curve, const Eigen::Matrix2Xd& outline) {
+  return HausdorffPolylines(curve, outline, 1e-6 * BoundingBoxDiagonal(outline)).value;
+}
+
+std::string Describe(const AdmissibilityReport& r) { return r.ToText(); }
+
+TEST(StrokeRepair, CleanOutlinesAreNotTouched) {
+  // Every dataset silhouette as traced: no repair, the same cleaned curve as the strict check.
+  const std::vector<std::string> names = AllSilhouettes();
+  ASSERT_GE(names.size(), 50u);
+  for (const std::string& name : names) {
+    const Eigen::Matrix2Xd p = Outline(name);
+    const AdmissibilityReport repaired = CheckAdmissibility(p);
+    const AdmissibilityReport strict = CheckAdmissibility(p, NoRepair());
+    ASSERT_TRUE(repaired.admissible) << name << "\n" << Describe(repaired);
+    EXPECT_TRUE(repaired.repairs.empty()) << name << "\n" << Describe(repaired);
+    EXPECT_EQ(repaired.cleaned, strict.cleaned) << name;
+  }
+}
+
+TEST(StrokeRepair, HandStrokesFromEveryOutlineAreAccepted) {
+  // Uneven spacing, 0.3-1 px of jitter, 2-6 % overshoot or 1-4 % undershoot, a hesitation and a
+  // 3 px spike: accepted, and the repaired stroke stays on the outline (within the jitter).
+  const std::vector<std::string> names = AllSilhouettes();
+  int refused_strict = 0, strokes = 0;
+  std::vector<double> over_ratios, under_ratios;
+  std::vector<std::string> refused_gap_crossing;
+  for (size_t s = 0; s < names.size(); ++s) {
+    const Eigen::Matrix2Xd outline = Outline(names[s]);
+    for (unsigned variant = 0; variant < 2; ++variant) {
+      HandStrokeParams h;
+      h.points = static_cast<int>(Perimeter(outline) / 3.0);  // a mouse sample every 3 px
+      h.seed = static_cast<unsigned>(17 * s + variant + 1);
+      h.start = 0.13 * static_cast<double>(s % 7);
+      h.jitter = 0.3 + 0.7 * ((s + variant) % 4) / 3.0;
+      if (variant == 0) {
+        h.overshoot = 0.02 + 0.04 * static_cast<double>(s % 5) / 4.0;
+      } else {
+        h.undershoot = 0.01 + 0.03 * static_cast<double>(s % 4) / 3.0;
+      }
+      // The same hand without the defects: one lap, no hesitation, no spike.
+      HandStrokeParams plain = h;
+      plain.overshoot = plain.undershoot = 0.0;
+      const Eigen::Matrix2Xd reference = HandStroke(outline, plain);
+      h.hesitation_at = 0.3;
+      h.spike = 3.0;
+      h.spike_at = 0.7;
+      Eigen::Vector2d tip;
+      const Eigen::Matrix2Xd stroke = HandStroke(outline, h, &tip);
+      const AdmissibilityReport r = CheckAdmissibility(stroke);
+      ++strokes;
+      const std::string what = names[s] + " variant " + std::to_string(variant);
+      if (!r.admissible && variant == 1 && r.errors.size() == 2 &&
+          r.errors.back().find("is the gap closed automatically") != std::string::npos) {
+        // An undershoot whose straight closing line cuts across the shape (a start in a
+        // concavity): refused with that reason, the one case no repair can guess.
+        refused_gap_crossing.push_back(what);
+        continue;
+      }
+      ASSERT_TRUE(r.admissible) << what << "\n" << Describe(r);
+      EXPECT_EQ(Count(r, StrokeRepair::Kind::kOvershoot), variant == 0 ? 1 : 0) << what << "\n"
+                                                                                << Describe(r);
+      EXPECT_EQ(Count(r, StrokeRepair::Kind::kHesitation), 1) << what << "\n" << Describe(r);
+      // The spike is gone, found at its tip (as a spike, or as a loop where its jitter made it
+      // cross itself; jitter makes a few more, a pixel or two long).
+      EXPECT_TRUE(std::any_of(r.repairs.begin(), r.repairs.end(),
+                              [&tip](const StrokeRepair& x) {
+                                return (x.kind == StrokeRepair::Kind::kSpike ||
+                                        x.kind == StrokeRepair::Kind::kLoop) &&
+                                       (x.point - tip).norm() < 3.5;
+                              }))
+          << what << "\n"
+          << r.ToJson();
+      EXPECT_GT((r.cleaned.colwise() - tip).colwise().norm().minCoeff(), 1e-9) << what;
+      EXPECT_LE(HausdorffPointsToPolyline(r.cleaned, outline).a_to_b, 4.0 * h.jitter + 0.6) << what;
+      // As long as one lap of the same hand (an overshoot left in would add 2-6 %), less the
+      // stretch an undershoot did not draw, which the closing chord spans.
+      const double ratio = Perimeter(r.cleaned) / Perimeter(reference);
+      (variant == 0 ? over_ratios : under_ratios).push_back(ratio);
+      EXPECT_LE(ratio, 1.02) << what;
+      // (At 1 px of jitter on 3 px samples the jitter loops cut off shorten it by up to 5 %.)
+      EXPECT_GE(ratio, 1.0 - 1.5 * h.undershoot - 0.06) << what;
+      // Nothing of the shape was cut away with an overshoot: every outline point is near the
+      // repaired curve (an undershoot's chord spans a stretch that was never drawn).
+      // (Sharp corners between 3 px samples leave up to about 1 % of the diagonal.)
+      if (variant == 0) {
+        EXPECT_LE(HausdorffPointsToPolyline(outline, r.cleaned).a_to_b,
+                  4.0 * h.jitter + 0.01 * BoundingBoxDiagonal(outline))
+            << what;
+      }
+      if (!CheckAdmissibility(stroke, NoRepair()).admissible) ++refused_strict;
+    }
+  }
+  // The strict check refuses the overshooting ones at least (the point of the repair).
+  EXPECT_GE(refused_strict, strokes / 2);
+  // At most one stroke in fifty.
+  EXPECT_LE(refused_gap_crossing.size(), names.size() * 2 / 50);
+  for (const std::string& what : refused_gap_crossing)
+    std::printf("refused, its closing line crosses the stroke: %s\n", what.c_str());
+  for (auto* ratios : {&over_ratios, &under_ratios}) {
+    std::sort(ratios->begin(), ratios->end());
+    std::printf("%s: repaired / one-lap length min %.4f median %.4f max %.4f (%zu strokes)\n",
+                ratios == &over_ratios ? "overshoot" : "undershoot", ratios->front(),
+                (*ratios)[ratios->size() / 2], ratios->back(), ratios->size());
+  }
+}
+
+TEST(StrokeRepair, OvershootIsCutAtTheClosingCrossing) {
+  // A circle of radius 100 drawn 4 % past its start: one overshoot repair of about 4 % of the
+  // perimeter at the start, a simple closed curve after it.
+  const Eigen::Matrix2Xd circle = testing::Circle(100.0, 400);
+  HandStrokeParams h;
+  h.overshoot = 0.04;
+  h.jitter = 0.0;
+  Eigen::Matrix2Xd stroke = HandStroke(circle, h);
+  // The overshooting end (its last 15 points, about 4 %) drifts from outside the head to inside
+  // it, so that it crosses the head instead of retracing it.
+  for (int j = 0; j < 15; ++j) stroke.col(stroke.cols() - 15 + j) *= 1.003 - 0.006 * j / 14.0;
+  EXPECT_FALSE(CheckAdmissibility(stroke, NoRepair()).admissible);
+  const AdmissibilityReport r = CheckAdmissibility(stroke);
+  ASSERT_TRUE(r.admissible) << Describe(r);
+  ASSERT_EQ(r.repairs.size(), 1u) << Describe(r);
+  const StrokeRepair& cut = r.repairs.front();
+  EXPECT_EQ(cut.kind, StrokeRepair::Kind::kOvershoot);
+  const double perimeter = 2 * kPi * 100.0;
+  EXPECT_NEAR(cut.size / perimeter, 0.04, 0.01);
+  EXPECT_LT((cut.point - Eigen::Vector2d(100.0, 0.0)).norm(), 0.03 * perimeter);
+  EXPECT_NEAR(Perimeter(r.cleaned) / perimeter, 1.0, 0.01);
+  EXPECT_EQ(r.gap, 0.0);  // closed at the crossing itself
+  // The JSON lists it for the sketch window to draw.
+  const std::string json = r.ToJson();
+  EXPECT_NE(json.find("\"repairs\""), std::string::npos);
+  EXPECT_NE(json.find("\"kind\": \"overshoot\""), std::string::npos);
+}
+
+TEST(StrokeRepair, OvershootBesideTheStartWithoutCrossingIsTrimmed) {
+  // The tail runs 5 % of the perimeter alongside the head, 0.5 units outside it, never crossing.
+  Eigen::Matrix2Xd stroke = HandStroke(testing::Circle(100.0, 400), {400, 0.0, 0.05});
+  for (Eigen::Index k = 0; k < stroke.cols(); ++k)
+    if (k > stroke.cols() / 2) stroke.col(k) *= 1.005;
+  const AdmissibilityReport r = CheckAdmissibility(stroke);
+  ASSERT_TRUE(r.admissible) << Describe(r);
+  ASSERT_EQ(Count(r, StrokeRepair::Kind::kOvershoot), 1) << Describe(r);
+  EXPECT_NEAR(Perimeter(r.cleaned) / (2 * kPi * 100.5), 1.0, 0.01);
+}
+
+TEST(StrokeRepair, JitterLoopIsCutOffAndReported) {
+  // A circle with a loop 0.5 units across drawn into it at the top: removed, at its crossing.
+  Eigen::Matrix2Xd circle = testing::Circle(100.0, 400);
+  std::vector<Eigen::Vector2d> pts;
+  for (Eigen::Index k = 0; k < circle.cols(); ++k) {
+    pts.push_back(circle.col(k));
+    if (k == 100) {  // at (0, 100), heading -x: a small clockwise curl
+      const Eigen::Vector2d c = circle.col(k);
+      pts.push_back(c + Eigen::Vector2d(-0.6, 0.0));
+      pts.push_back(c + Eigen::Vector2d(-0.8, 0.5));
+      pts.push_back(c + Eigen::Vector2d(-0.3, 0.5));
+      pts.push_back(c + Eigen::Vector2d(-0.4, -0.2));
+    }
+  }
+  Eigen::Matrix2Xd stroke(2, static_cast<Eigen::Index>(pts.size()));
+  for (size_t k = 0; k < pts.size(); ++k) stroke.col(static_cast<Eigen::Index>(k)) = pts[k];
+  const AdmissibilityReport strict = CheckAdmissibility(stroke, NoRepair());
+  ASSERT_FALSE(strict.admissible);
+  ASSERT_FALSE(strict.crossings.empty());
+  const AdmissibilityReport r = CheckAdmissibility(stroke);
+  ASSERT_TRUE(r.admissible) << Describe(r);
+  ASSERT_EQ(Count(r, StrokeRepair::Kind::kLoop), 1) << Describe(r);
+  const StrokeRepair& loop = r.repairs.front();
+  EXPECT_LT((loop.point - strict.crossings.front().point).norm(), 1e-9);
+  EXPECT_LT(loop.area, 0.5);
+  EXPECT_GE(loop.first, 101);  // caller indices of the loop's points
+  EXPECT_LE(loop.last, 104);
+}
+
+// A stroke and what it must be refused for.
+void ExpectRefusedWithCrossing(const Eigen::Matrix2Xd& stroke, const std::string& what) {
+  const AdmissibilityReport r = CheckAdmissibility(stroke);
+  EXPECT_FALSE(r.admissible) << what << "\n" << Describe(r);
+  EXPECT_FALSE(r.simple) << what;
+  EXPECT_FALSE(r.crossings.empty()) << what << "\n" << Describe(r);
+}
+
+TEST(StrokeRepair, WhatTheUserMeantIsStillRefused) {
+  const Eigen::Matrix2Xd star = Outline("star");
+  const double diag = BoundingBoxDiagonal(star);
+  // A figure-eight at the star's size, drawn by hand (jitter, an overshoot).
+  Eigen::Matrix2Xd eight = testing::Transformed(testing::FigureEight(400), 0.45 * diag);
+  HandStrokeParams h;
+  h.jitter = 0.8;
+  h.overshoot = 0.03;
+  h.start = 0.1;
+  ExpectRefusedWithCrossing(HandStroke(eight, h), "figure-eight");
+  // The star traced twice round, by hand.
+  Eigen::Matrix2Xd twice(2, 2 * star.cols());
+  twice << star, star;
+  HandStrokeParams t;
+  t.points = 1200;
+  t.jitter = 0.8;
+  t.overshoot = 0.03;
+  ExpectRefusedWithCrossing(HandStroke(twice, t), "double tracing");
+  // A real loop 5 % of the size across drawn on a circle.
+  const double r0 = 100.0;
+  const double loop_radius = 0.025 * 2.0 * std::sqrt(2.0) * r0;  // 5 % of the diagonal across
+  std::vector<Eigen::Vector2d> pts;
+  for (int k = 0; k < 400; ++k) {
+    const double a = 2 * kPi * k / 400;
+    pts.emplace_back(r0 * std::cos(a), r0 * std::sin(a));
+    if (k == 100) {
+      for (int j = 1; j < 40; ++j) {
+        const double b = -kPi / 2 - 2 * kPi * j / 40;  // clockwise: it crosses its entry
+        pts.emplace_back(loop_radius * std::cos(b) - 2.0,
+                         r0 + loop_radius + loop_radius * std::sin(b));
+      }
+    }
+  }
+  Eigen::Matrix2Xd looped(2, static_cast<Eigen::Index>(pts.size()));
+  for (size_t k = 0; k < pts.size(); ++k) looped.col(static_cast<Eigen::Index>(k)) = pts[k];
+  ExpectRefusedWithCrossing(looped, "a loop 5 % across");
+  // A long gap stays a gap.
+  HandStrokeParams open;
+  open.undershoot = 0.2;
+  open.jitter = 0.5;
+  const AdmissibilityReport r = CheckAdmissibility(HandStroke(star, open));
+  EXPECT_FALSE(r.admissible);
+  EXPECT_FALSE(r.closed);
+}
+
+TEST(StrokeRepair, StrokesAreJoinedAcrossSmallGapsAndRefusedAcrossLargeOnes) {
+  const Eigen::Matrix2Xd outline = Outline("whale");
+  const Eigen::Index n = outline.cols();
+  // Three strokes: [0, n/3), [n/3 + 2, 2n/3) drawn backwards, [2n/3 + 2, n): two small gaps.
+  std::vector<Eigen::Vector2d> pts;
+  const Eigen::Index a = n / 3, b = 2 * n / 3;
+  for (Eigen::Index k = 0; k < a; ++k) pts.push_back(outline.col(k));
+  for (Eigen::Index k = b - 1; k >= a + 2; --k) pts.push_back(outline.col(k));
+  for (Eigen::Index k = b + 2; k < n; ++k) pts.push_back(outline.col(k));
+  Eigen::Matrix2Xd stroke(2, static_cast<Eigen::Index>(pts.size()));
+  for (size_t k = 0; k < pts.size(); ++k) stroke.col(static_cast<Eigen::Index>(k)) = pts[k];
+  const std::vector<int> starts{static_cast<int>(a), static_cast<int>(a + (b - a - 2))};
+  const AdmissibilityReport r = CheckAdmissibility(stroke, {}, starts);
+  ASSERT_TRUE(r.admissible) << Describe(r);
+  EXPECT_EQ(Count(r, StrokeRepair::Kind::kJoin), 2) << Describe(r);
+  EXPECT_NEAR(Perimeter(r.cleaned) / Perimeter(outline), 1.0, 0.01);
+  EXPECT_LT(DistanceTo(r.cleaned, outline), 1.0);  // chords across the two small gaps
+  // Strictly, the lifted pen is an error that names the gap.
+  const AdmissibilityReport strict = CheckAdmissibility(stroke, NoRepair(), starts);
+  ASSERT_FALSE(strict.admissible);
+  ASSERT_FALSE(strict.errors.empty());
+  EXPECT_NE(strict.errors.front().find("pen lifted"), std::string::npos) << Describe(strict);
+  // A gap of a third of the outline is not joined.
+  std::vector<Eigen::Vector2d> far;
+  for (Eigen::Index k = 0; k < a; ++k) far.push_back(outline.col(k));
+  for (Eigen::Index k = b; k < n; ++k) far.push_back(outline.col(k));
+  Eigen::Matrix2Xd apart(2, static_cast<Eigen::Index>(far.size()));
+  for (size_t k = 0; k < far.size(); ++k) apart.col(static_cast<Eigen::Index>(k)) = far[k];
+  const AdmissibilityReport refused = CheckAdmissibility(apart, {}, {static_cast<int>(a)});
+  EXPECT_FALSE(refused.admissible);
+  ASSERT_FALSE(refused.errors.empty());
+  EXPECT_NE(refused.errors.front().find("between the end of stroke 1"), std::string::npos)
+      << Describe(refused);
+  // Bad stroke starts are an input error.
+  EXPECT_THROW(CheckAdmissibility(stroke, {}, {0}), InputError);
+  EXPECT_THROW(CheckAdmissibility(stroke, {}, {10, 5}), InputError);
+  EXPECT_THROW(CheckAdmissibility(stroke, {}, {static_cast<int>(stroke.cols())}), InputError);
+}
+
+TEST(StrokeRepair, RepairsDoNotDependOnScaleOrPlacement) {
+  HandStrokeParams h;
+  h.overshoot = 0.04;
+  h.jitter = 0.8;
+  h.hesitation_at = 0.4;
+  h.spike = 3.0;
+  h.seed = 7;
+  const Eigen::Matrix2Xd stroke = HandStroke(Outline("dog"), h);
+  const AdmissibilityReport base = CheckAdmissibility(stroke);
+  ASSERT_TRUE(base.admissible) << Describe(base);
+  for (const double scale : {1e-4, 1e3}) {
+    const Eigen::Vector2d offset(1e3 * scale, -5e2 * scale);
+    const AdmissibilityReport r = CheckAdmissibility(testing::Transformed(stroke, scale, offset));
+    ASSERT_TRUE(r.admissible) << scale;
+    ASSERT_EQ(r.repairs.size(), base.repairs.size()) << scale;
+    for (size_t k = 0; k < r.repairs.size(); ++k) {
+      EXPECT_EQ(r.repairs[k].kind, base.repairs[k].kind);
+      EXPECT_EQ(r.repairs[k].first, base.repairs[k].first);
+      EXPECT_NEAR(r.repairs[k].size / scale, base.repairs[k].size, 1e-6 * base.repairs[k].size);
+    }
+    ASSERT_EQ(r.cleaned.cols(), base.cleaned.cols());
+    const Eigen::Matrix2Xd back = (r.cleaned.colwise() - offset) / scale;
+    EXPECT_LT((back - base.cleaned).cwiseAbs().maxCoeff(), 1e-6);
+  }
+}
+
+TEST(StrokeRepair, NoRepairIsTodaysStrictCheck) {
+  HandStrokeParams h;
+  h.overshoot = 0.04;
+  h.jitter = 0.8;
+  const Eigen::Matrix2Xd stroke = HandStroke(Outline("star"), h);
+  const AdmissibilityReport strict = CheckAdmissibility(stroke, NoRepair());
+  EXPECT_FALSE(strict.admissible);
+  EXPECT_TRUE(strict.repairs.empty());
+  EXPECT_FALSE(strict.crossings.empty());
+}
+
+TEST(StrokeRepair, InvalidOptionsAreRefused) {
+  StrokeRepairOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why));
+  o.closing_fraction = 0.5;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("closing_fraction"), std::string::npos);
+  AdmissibilityOptions a;
+  a.repair.loop_area = -1;
+  EXPECT_THROW(CheckAdmissibility(testing::Circle(1.0, 50), a), InputError);
+}
+
+TEST(SketchJson, StrokesAreRead) {
+  const Sketch s = ReadSketchText(
+      "{\"strokes\": [[[0, 0], [1, 0], [1, 1]],\n [[1, 1], [0, 1]],\n [[0, 0.5], [0, 0.1]]]}",
+      "strokes.json");
+  EXPECT_EQ(s.points.cols(), 6);  // the repeated (1, 1) is dropped
+  EXPECT_EQ(s.stroke_starts, (std::vector<int>{3, 4}));
+  try {
+    ReadSketchText("{\"strokes\": [[[0, 0], [1, 0]],\n []]}", "empty.json");
+    ADD_FAILURE() << "an empty stroke was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("empty.json:2: stroke 2 is empty"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(ReadSketchText("{\"points\": [[0, 0]], \"strokes\": [[[0, 0]]]}", "both.json"),
+               InputError);
+  EXPECT_THROW(ReadSketchText("{\"strokes\": [[0, 0], [1, 0]]}", "flat.json"), InputError);
+  EXPECT_THROW(ReadSketchText("{\"strokes\": 3}", "scalar.json"), InputError);
+}
+
+}  // namespace
+}  // namespace sddt
