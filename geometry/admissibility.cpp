@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -234,6 +235,7 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
     p.col(static_cast<Eigen::Index>(k)) = points.col(kept[k]);
 
   // The hand-drawing repairs (or, with repair off, only the strict join of strokes that meet).
+  std::optional<bool> known_simple;  // the repair's own simplicity check of the final stroke
   if (options.repair.enabled || !starts.empty()) {
     StrokeInput input;
     input.points = p;
@@ -260,6 +262,7 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
     kept = std::move(mapped);
     p = repaired.points;
     explicitly_closed = explicitly_closed || repaired.closed_at_crossing;
+    known_simple = repaired.simple;
     constexpr size_t kListed = 5;
     for (size_t k = 0; k < report.repairs.size() && k < kListed; ++k)
       report.warnings.push_back("repaired the stroke: " + report.repairs[k].description);
@@ -336,7 +339,8 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
   }
 
   // Simple: CGAL's exact predicate decides; the crossing search locates.
-  const bool polygon_simple = internal::IsSimplePolygon(p);
+  const bool polygon_simple =
+      known_simple && report.closed ? *known_simple : internal::IsSimplePolygon(p);
   size_t total = 0;
   bool truncated = false;
   if (!polygon_simple || !report.closed) {

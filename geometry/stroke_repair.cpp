@@ -352,13 +352,18 @@ struct Loop {
 
 // One round: every crossing's smaller side, removed when negligible; loops that touch each other
 // wait for the next round. Returns false when nothing was removed.
+// `*simple` is set when the round found the closed stroke simple (nothing to do).
 bool RemoveLoopsOnce(Work* w, bool closed, double diagonal, const StrokeRepairOptions& options,
-                     RepairedStroke* out) {
+                     RepairedStroke* out, std::optional<bool>* simple) {
+  simple->reset();
   const int m = w->size();
   if (m < 4) return false;
   Eigen::Matrix2Xd p(2, m);
   for (int k = 0; k < m; ++k) p.col(k) = w->p[static_cast<size_t>(k)];
-  if (closed && internal::IsSimplePolygon(p)) return false;
+  if (closed && internal::IsSimplePolygon(p)) {
+    *simple = true;
+    return false;
+  }
   std::size_t total = 0;
   bool truncated = false;
   const std::vector<Crossing> crossings = internal::FindCrossings(
@@ -465,10 +470,14 @@ bool RemoveLoopsOnce(Work* w, bool closed, double diagonal, const StrokeRepairOp
   return true;
 }
 
-void RemoveLoops(Work* w, bool closed, double diagonal, const StrokeRepairOptions& options,
-                 RepairedStroke* out) {
+// Returns whether the final closed stroke is simple when the last round found out (the check
+// then need not sort its vertices again).
+std::optional<bool> RemoveLoops(Work* w, bool closed, double diagonal,
+                                const StrokeRepairOptions& options, RepairedStroke* out) {
+  std::optional<bool> simple;
   for (int round = 0; round < kMaxLoopRounds; ++round)
-    if (!RemoveLoopsOnce(w, closed, diagonal, options, out)) return;
+    if (!RemoveLoopsOnce(w, closed, diagonal, options, out, &simple)) return simple;
+  return std::nullopt;
 }
 
 // ---- spikes ------------------------------------------------------------------------------------
@@ -653,13 +662,13 @@ RepairedStroke RepairStroke(const StrokeInput& input, const StrokeRepairOptions&
       if (!explicitly_closed) TrimOvershoot(&w, input.max_gap_fraction, options, &out);
       const bool closed =
           out.closed_at_crossing || IsClosed(w, explicitly_closed, input.max_gap_fraction);
-      RemoveLoops(&w, closed, diagonal, options, &out);
+      out.simple = RemoveLoops(&w, closed, diagonal, options, &out);
       // Spikes next to each other wait for the next pass, as loops do.
       bool spikes = false;
       for (int pass = 0; pass < kMaxLoopRounds && RemoveSpikes(&w, closed, diagonal, options, &out);
            ++pass)
         spikes = true;
-      if (spikes) RemoveLoops(&w, closed, diagonal, options, &out);
+      if (spikes) out.simple = RemoveLoops(&w, closed, diagonal, options, &out);
     }
   }
   out.points.resize(2, w.size());

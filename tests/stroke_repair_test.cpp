@@ -4,17 +4,22 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "sddt/admissibility.hpp"
 #include "sddt/error.hpp"
+#include "sddt/evaluation.hpp"
+#include "sddt/fit.hpp"
 #include "sddt/polyline_distance.hpp"
 #include "sddt/sketch.hpp"
 #include "sddt/stroke_repair.hpp"
+#include "testing/cli.hpp"
 #include "testing/shapes.hpp"
 
 namespace sddt {
@@ -385,6 +390,99 @@ TEST(SketchJson, StrokesAreRead) {
                InputError);
   EXPECT_THROW(ReadSketchText("{\"strokes\": [[0, 0], [1, 0]]}", "flat.json"), InputError);
   EXPECT_THROW(ReadSketchText("{\"strokes\": 3}", "scalar.json"), InputError);
+}
+
+TEST(StrokeRepairFit, HandStrokesFitAsWellAsTheCleanOutline) {
+  // The default fit of a hand-drawn stroke (a sample every pixel, at uneven gaps: sparser samples
+  // miss the sharp tips a fit is judged on; 4 % overshoot, 0.4 px of jitter, a hesitation, a
+  // 3 px spike) against the clean outline: within 10 % or 0.002 of the diagonal of the clean
+  // outline's own fit.
+  for (const std::string name : {"star", "whale"}) {
+    const Eigen::Matrix2Xd outline = Outline(name);
+    HandStrokeParams h;
+    h.points = static_cast<int>(Perimeter(outline));
+    h.start = 0.2;
+    h.seed = 5;
+    h.overshoot = 0.04;
+    h.jitter = 0.4;
+    h.hesitation_at = 0.3;
+    h.spike = 3.0;
+    const Eigen::Matrix2Xd stroke = HandStroke(outline, h);
+    FitOptions options;
+    options.seed = 0;
+    FitSummary clean_summary, stroke_summary;
+    const Model clean = Fit(SurfaceSketch::Prepare(outline), options, &clean_summary);
+    const Model drawn = Fit(SurfaceSketch::Prepare(stroke), options, &stroke_summary);
+    const double h_clean = EvaluateCycle(clean, outline).hausdorff_normalised;
+    const double h_drawn = EvaluateCycle(drawn, outline).hausdorff_normalised;
+    std::printf(
+        "%s: H / diagonal against the clean outline: its own fit %.4f, the hand "
+        "stroke's %.4f\n",
+        name.c_str(), h_clean, h_drawn);
+    EXPECT_LE(h_drawn, std::max(1.1 * h_clean, h_clean + 0.002)) << name;
+    EXPECT_EQ(stroke_summary.verdict, FitVerdict::kGood) << name;
+  }
+}
+
+class StrokeRepairCli : public testing::CliTest {};
+
+TEST_F(StrokeRepairCli, ValidateRepairsAndNoRepairRefuses) {
+  HandStrokeParams h;
+  h.overshoot = 0.04;
+  h.jitter = 0.8;
+  h.hesitation_at = 0.5;
+  const std::string path = Path("hand.csv");
+  WriteSketchCsv(HandStroke(Outline("star"), h), path);
+  const auto repaired = Run("validate '" + path + "' --json");
+  ASSERT_EQ(repaired.code, 0) << repaired.out << repaired.err;
+  const nlohmann::json j = nlohmann::json::parse(repaired.out);
+  ASSERT_TRUE(j.contains("repairs"));
+  bool overshoot = false;
+  for (const auto& r : j["repairs"]) {
+    overshoot = overshoot || r["kind"] == "overshoot";
+    EXPECT_EQ(r["point"].size(), 2u);
+    EXPECT_TRUE(r["size"].is_number());
+    EXPECT_FALSE(r["description"].get<std::string>().empty());
+  }
+  EXPECT_TRUE(overshoot) << repaired.out;
+  const auto strict = Run("validate '" + path + "' --no-repair");
+  EXPECT_EQ(strict.code, 3) << strict.out;
+  EXPECT_NE(strict.out.find("not simple"), std::string::npos) << strict.out;
+  // Thresholds set to zero turn the loop repair off: the jitter loops stay crossings.
+  const auto tight = Run("validate '" + path + "' --repair-loop-span 0 --repair-loop-area 0");
+  EXPECT_EQ(tight.code, 3) << tight.out;
+  EXPECT_NE(tight.out.find("not simple"), std::string::npos) << tight.out;
+  EXPECT_EQ(Run("validate '" + path + "' --repair-closing 0.5").code, 2);
+}
+
+TEST_F(StrokeRepairCli, FitTakesAStrokesFile) {
+  // The star in three strokes, the middle one drawn backwards, with small gaps.
+  const Eigen::Matrix2Xd star = Outline("star");
+  const Eigen::Index n = star.cols(), a = n / 3, b = 2 * n / 3;
+  auto row = [&star](Eigen::Index k) {
+    return "[" + std::to_string(star(0, k)) + ", " + std::to_string(star(1, k)) + "]";
+  };
+  std::string json = "{\"strokes\": [[";
+  for (Eigen::Index k = 0; k < a; ++k) json += (k ? ", " : "") + row(k);
+  json += "], [";
+  for (Eigen::Index k = b - 1; k >= a + 2; --k) json += (k != b - 1 ? ", " : "") + row(k);
+  json += "], [";
+  for (Eigen::Index k = b + 2; k < n; ++k) json += (k != b + 2 ? ", " : "") + row(k);
+  json += "]]}";
+  const std::string path = Path("strokes.json");
+  std::ofstream(path) << json;
+  const std::string model = Path("model.json");
+  const auto fit = Run("fit '" + path + "' -o '" + model + "' --max-time 10 --threads 1");
+  ASSERT_EQ(fit.code, 0) << fit.err;
+  EXPECT_NE(fit.err.find("joined stroke 2 (reversed)"), std::string::npos) << fit.err;
+  EXPECT_TRUE(std::filesystem::exists(model));
+  const auto eval = Run("eval '" + model + "' '" + kSilhouettes + "star.csv' --json");
+  ASSERT_EQ(eval.code, 0) << eval.err;
+  EXPECT_LT(nlohmann::json::parse(eval.out)["hausdorff_normalised"].get<double>(), 0.01);
+  // Strictly, the lifted pen is refused, naming the gap.
+  const auto strict = Run("validate '" + path + "' --no-repair");
+  EXPECT_EQ(strict.code, 3);
+  EXPECT_NE(strict.out.find("pen lifted"), std::string::npos) << strict.out;
 }
 
 }  // namespace

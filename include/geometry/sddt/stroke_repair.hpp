@@ -10,6 +10,7 @@
 //
 // Every threshold is relative to the stroke's size (its bounding-box diagonal or its length), so
 // pixels and metres are repaired alike.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,9 @@ struct RepairedStroke {
   bool closed_at_crossing = false;
   std::vector<StrokeRepair> repairs;
   std::vector<std::string> errors;  // strokes too far apart to join
+  // Whether the repaired stroke, closed, is a simple polygon, when the loop repair's last check
+  // found out (CGAL's exact predicate); empty otherwise.
+  std::optional<bool> simple;
 };
 
 struct StrokeInput {
