@@ -23,6 +23,8 @@ foreach(src ${SDDT_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_compile_options(${name} PRIVATE ${SDDT_WARNINGS})
+  # The benchmarks that fit the dataset's shapes read them from the source tree.
+  target_compile_definitions(${name} PRIVATE SDDT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(${name} PRIVATE sddt_fit_internal sddt_fit sddt_geometry sddt_core
                         benchmark::benchmark)
 endforeach()

@@ -37,7 +37,7 @@ ContactEvaluation EvaluateContactImpl(const RolloutFunction& rollout, double per
   RolloutOptions ro;
   ro.duration = options.periods * period;
   ro.dt = period / options.samples_per_period;
-  ro.method = RolloutOptions::Method::kDopri5;
+  ro.method = options.method;
   ro.abs_tol = options.abs_tol * scale;
   ro.rel_tol = options.rel_tol;
 
@@ -112,11 +112,16 @@ Eigen::Matrix3Xd ContactEvaluationStarts(const Eigen::Matrix2Xd& sketch) {
 ContactEvaluation EvaluateContact(const VectorField& field, double period,
                                   const Eigen::Matrix2Xd& sketch,
                                   const ContactEvaluationOptions& options) {
+  // No model, no closed form: the exact default integrates with Dormand-Prince.
+  ContactEvaluationOptions integrated = options;
+  if (integrated.method == RolloutOptions::Method::kExact) {
+    integrated.method = RolloutOptions::Method::kDopri5;
+  }
   return EvaluateContactImpl(
       [&field](const Eigen::Matrix3Xd& starts, const RolloutOptions& ro) {
         return Rollout(field, starts, ro);
       },
-      period, sketch, options);
+      period, sketch, integrated);
 }
 
 ContactEvaluation EvaluateContact(const Model& model, const Eigen::Matrix2Xd& sketch,

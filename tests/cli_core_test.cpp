@@ -79,10 +79,11 @@ TEST_F(CliCore, InitInfoRolloutCycle) {
   EXPECT_EQ(rows[21], (std::vector<double>{1, 0, -1.5, 0, 2}));
   EXPECT_EQ(rows[20][0], 0.0);
   EXPECT_EQ(rows[20][1], 2.0);
-  // The library gives the same numbers.
+  // The library gives the same numbers (the command's default method is exact).
   RolloutOptions options;
   options.duration = 2.0;
   options.dt = 0.1;
+  options.method = RolloutOptions::Method::kExact;
   const Trajectory expected =
       Rollout(Policy(loaded), Eigen::Matrix3Xd(Eigen::Vector3d(3, 0.5, 1)), options)[0];
   for (int k = 0; k <= 20; ++k) {
@@ -131,6 +132,7 @@ TEST_F(CliCore, WorldStartsGoThroughTheSurfaceFrame) {
   ASSERT_EQ(rows.size(), 101u);
   RolloutOptions options;
   options.duration = 1.0;
+  options.method = RolloutOptions::Method::kExact;
   const Trajectory surface =
       Rollout(Policy(model), Eigen::Matrix3Xd(Eigen::Vector3d(2.0, 0.5, 0.0)), options)[0];
   const Eigen::Vector3d end_W = model.X_WS * Eigen::Vector3d(surface.x.col(100));
@@ -156,11 +158,12 @@ TEST_F(CliCore, BadFilesExitOne) {
   r = Run("info '" + Path("absent.json") + "'");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("absent.json"), std::string::npos) << r.err;
-  // A model whose rollout diverges fails cleanly too (exit 1, no NaN in any file).
+  // A model whose rollout diverges fails cleanly too (exit 1, no NaN in any file): RK4 that far
+  // out (the exact default converges there).
   const std::string model = Path("model.json");
   ASSERT_EQ(Run("init --radius 1 --blocks 1 --width 2 -o '" + model + "'").code, 0);
-  r = Run("rollout '" + model + "' --start 1000,0,0 --duration 1 --dt 0.5 -o '" + Path("t.csv") +
-          "'");
+  r = Run("rollout '" + model + "' --start 1000,0,0 --duration 1 --dt 0.5 --method rk4 -o '" +
+          Path("t.csv") + "'");
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.err.find("non-finite"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(Path("t.csv")));

@@ -336,7 +336,10 @@ TEST_F(CliReliability, DivergedRolloutAdviceFitsTheMethod) {
   const std::string model = Model();
   const std::string common =
       "rollout '" + model + "' --start 1000,0,0 --duration 1 --dt 0.5 -o '" + Path("t.csv") + "'";
-  const CliResult rk4 = Run(common);
+  const CliResult rk4 = Run(common + " --method rk4");
+  // (The default, exact, converges from there: no advice needed.)
+  EXPECT_EQ(Run(common).code, 0);
+  fs::remove(Path("t.csv"));
   EXPECT_EQ(rk4.code, 1);
   EXPECT_NE(rk4.err.find("--method dopri5"), std::string::npos) << rk4.err;
   const CliResult dopri5 = Run(common + " --method dopri5");

@@ -1,4 +1,5 @@
-// sddt rollout MODEL --start x,y,z [--start ...] --duration T [--dt DT] -o traj.csv
+// sddt rollout MODEL --start x,y,z [--start ...] --duration T [--dt DT] [--method exact|rk4|dopri5]
+//   -o traj.csv
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -38,7 +39,7 @@ Command SetupRollout(CLI::App& app) {
     std::vector<std::string> starts;
     double duration = 0.0;
     double dt = 0.01;
-    std::string method = "rk4";
+    std::string method = "exact";
     bool world = false;
     std::string output;
   };
@@ -60,8 +61,12 @@ Command SetupRollout(CLI::App& app) {
       ->required()
       ->transform(PositiveNumber());
   sub->add_option("--dt", options->dt, "Sample spacing (and RK4 step)")->transform(PositiveNumber());
-  sub->add_option("--method", options->method, "Integrator")
-      ->check(CLI::IsMember({"rk4", "dopri5"}));
+  sub->add_option("--method", options->method,
+                  "exact: the closed-form flow F(phi_t(F^-1(x0))) through the model (no step, "
+                  "no error but rounding); rk4: fixed steps of --dt; dopri5: adaptive "
+                  "Dormand-Prince (tolerances 1e-9)")
+      ->check(CLI::IsMember({"exact", "rk4", "dopri5"}))
+      ->capture_default_str();
   sub->add_flag("--world", options->world, "Starts and output in world coordinates (X_WS)");
   Output(sub->add_option("-o,--output", options->output, "CSV file to write (traj,t,x,y,z)")
              ->required());

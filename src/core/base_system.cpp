@@ -102,4 +102,32 @@ FloquetMultipliers BaseSystem::AnalyticMultipliers() const {
   return m;
 }
 
+BaseSystem::FlowFactors BaseSystem::FlowFactorsAt(double t) const noexcept {
+  FlowFactors f;
+  f.radial_decay = std::exp(-params_.mu * t);
+  f.radial_growth = std::sqrt(-std::expm1(-2.0 * params_.mu * t));
+  const double turn = params_.direction * params_.angular_speed * t;
+  f.cos_turn = std::cos(turn);
+  f.sin_turn = std::sin(turn);
+  f.normal_decay = std::exp(-params_.alpha * t);
+  return f;
+}
+
+Eigen::Vector3d BaseSystem::Flow(const Eigen::Vector3d& y0, const FlowFactors& f) const noexcept {
+  // s = r^2 solves the logistic s' = 2 mu s (1 - s / R^2): s(t) = R^2 s0 / (s0 + (R^2 - s0) E) with
+  // E = e^(-2 mu t), whose denominator is E R^2 + s0 (1 - E), both terms non-negative.
+  const double dx = y0.x() - params_.centre.x(), dz = y0.z() - params_.centre.y();
+  const double r0 = std::hypot(dx, dz);
+  const double R = params_.radius;
+  Eigen::Vector3d y(params_.centre.x(), f.normal_decay * y0.y(), params_.centre.y());
+  if (r0 == 0.0) return y;  // the centre: a fixed point of the plane (no 0 / 0)
+  const double r = r0 <= R ? r0 / std::hypot(f.radial_decay, (r0 / R) * f.radial_growth)
+                           : R / std::hypot(f.radial_growth, (R / r0) * f.radial_decay);
+  // The unit direction turned by w(t) - w0, scaled to r(t).
+  const double ux = dx / r0, uz = dz / r0;
+  y.x() += r * (f.cos_turn * ux - f.sin_turn * uz);
+  y.z() += r * (f.sin_turn * ux + f.cos_turn * uz);
+  return y;
+}
+
 }  // namespace sddt

@@ -1,7 +1,9 @@
 // Rollouts with Boost.Odeint: classic RK4 at the sample spacing, or Dormand-Prince 5(4) with
-// step-size control and dense output interpolated at the sample times.
+// step-size control and dense output interpolated at the sample times; or, for a policy, the
+// exact flow through its INN and the base system's closed form.
 #include "sddt/rollout.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <sstream>
@@ -33,6 +35,9 @@ std::vector<double> TimeGrid(double duration, double dt) {
   message << "rollout: trajectory " << trajectory << " became non-finite at t = " << t;
   if (method == RolloutOptions::Method::kRk4) {
     message << " (the state diverged; try a smaller --dt or --method dopri5)";
+  } else if (method == RolloutOptions::Method::kExact) {
+    message << " (the model's network F overflows at the base state this start reaches: its "
+               "weights are too large for double precision there)";
   } else {
     message << " (the state diverged although dopri5 adapts its step: the vector field grows "
                "without bound from this start; start nearer the cycle or shorten --duration)";
@@ -104,6 +109,104 @@ std::vector<Trajectory> RolloutImpl(const VectorField& field, const Eigen::Matri
   return trajectories;
 }
 
+std::string Point(const Eigen::Ref<const Eigen::VectorXd>& p) {
+  std::string text = "(";
+  for (Eigen::Index i = 0; i < p.size(); ++i) text += (i ? ", " : "") + ShortestNumber(p[i]);
+  return text + ")";
+}
+
+// Columns of base-system samples per batched forward pass: a few MB, however many trajectories.
+constexpr Eigen::Index kExactBatchColumns = Eigen::Index{1} << 18;
+
+// x(t) = F(phi_t(F^-1(x0))) in the surface frame: F acts on the normalised plane (x, z), the
+// normal coordinate y decays as e^(-alpha t) in any units.
+std::vector<Trajectory> ExactRollout(const Policy& policy, const Eigen::Matrix3Xd& starts_S,
+                                     const RolloutOptions& options) {
+  constexpr auto kMethod = RolloutOptions::Method::kExact;
+  const std::vector<double> times = TimeGrid(options.duration, options.dt);
+  const auto num_samples = static_cast<Eigen::Index>(times.size());
+  const Eigen::Index num_starts = starts_S.cols();
+  const Normalisation& norm = policy.model().normalisation;
+  const CouplingInn& inn = policy.inn();
+  const BaseSystem& base = policy.base();
+
+  // The starts in the normalised plane, through F^-1 in one batch, and back through F to check
+  // that F is invertible there in double precision.
+  Eigen::Matrix2Xd u0(2, num_starts);
+  for (Eigen::Index j = 0; j < num_starts; ++j) {
+    if (!starts_S.col(j).allFinite()) ThrowNonFinite(j, 0.0, kMethod);
+    u0(0, j) = (starts_S(0, j) - norm.centre.x()) / norm.scale;
+    u0(1, j) = (starts_S(2, j) - norm.centre.y()) / norm.scale;
+  }
+  const auto unusable = [&](Eigen::Index j, const std::string& why) {
+    std::ostringstream message;
+    message << "rollout: trajectory " << j << ": its start " << Point(starts_S.col(j))
+            << " cannot be mapped to the base system: " << why;
+    throw Error(message.str());
+  };
+  for (Eigen::Index j = 0; j < num_starts; ++j) {
+    const double distance = std::hypot(u0(0, j), u0(1, j));
+    if (!(distance <= kMaxImageMagnitude)) {
+      unusable(j, "it is " + ShortestNumber(distance) +
+                      " normalised units from the sketch's centre, farther than the model's "
+                      "range of " +
+                      ShortestNumber(kMaxImageMagnitude));
+    }
+  }
+  const Eigen::Matrix2Xd y0 = inn.Inverse(u0);
+  const Eigen::Matrix2Xd back = inn.Forward(y0);
+  for (Eigen::Index j = 0; j < num_starts; ++j) {
+    if (!y0.col(j).allFinite()) {
+      unusable(j, "F^-1" + Point(u0.col(j)) + " is not finite (normalised units)");
+    }
+    const double scale = std::max({1.0, u0.col(j).norm(), y0.col(j).norm()});
+    const double error = (back.col(j) - u0.col(j)).norm();
+    if (!(error <= 1e-6 * scale)) {
+      unusable(j, "F(F^-1" + Point(u0.col(j)) + ") = " + Point(back.col(j)) + " is " +
+                      ShortestNumber(error) +
+                      " away (normalised units): F is not invertible in double precision there");
+    }
+  }
+
+  // The base flow's factors at each sample time are the same for every start.
+  std::vector<BaseSystem::FlowFactors> factors(times.size());
+  for (std::size_t k = 0; k < times.size(); ++k) factors[k] = base.FlowFactorsAt(times[k]);
+
+  std::vector<Trajectory> trajectories(static_cast<std::size_t>(num_starts));
+  const Eigen::Index per_batch = std::max<Eigen::Index>(1, kExactBatchColumns / num_samples);
+  Eigen::Matrix2Xd planar;
+  for (Eigen::Index first = 0; first < num_starts; first += per_batch) {
+    const Eigen::Index count = std::min(per_batch, num_starts - first);
+    planar.resize(2, count * num_samples);
+    for (Eigen::Index c = 0; c < count; ++c) {
+      const Eigen::Vector3d start_base(y0(0, first + c), 0.0, y0(1, first + c));
+      for (Eigen::Index k = 0; k < num_samples; ++k) {
+        const Eigen::Vector3d y = base.Flow(start_base, factors[static_cast<std::size_t>(k)]);
+        planar(0, c * num_samples + k) = y.x();
+        planar(1, c * num_samples + k) = y.z();
+      }
+    }
+    const Eigen::Matrix2Xd images = inn.Forward(planar);
+    for (Eigen::Index c = 0; c < count; ++c) {
+      const Eigen::Index j = first + c;
+      Trajectory& trajectory = trajectories[static_cast<std::size_t>(j)];
+      trajectory.t = Eigen::Map<const Eigen::VectorXd>(times.data(), num_samples);
+      trajectory.x.resize(3, num_samples);
+      for (Eigen::Index k = 0; k < num_samples; ++k) {
+        const Eigen::Index i = c * num_samples + k;
+        trajectory.x(0, k) = norm.centre.x() + norm.scale * images(0, i);
+        trajectory.x(1, k) = factors[static_cast<std::size_t>(k)].normal_decay * starts_S(1, j);
+        trajectory.x(2, k) = norm.centre.y() + norm.scale * images(1, i);
+        if (!trajectory.x.col(k).allFinite())
+          ThrowNonFinite(j, times[static_cast<std::size_t>(k)], kMethod);
+      }
+      // The exact value at t = 0 is the start itself; F(F^-1(x0)) only adds rounding.
+      trajectory.x.col(0) = starts_S.col(j);
+    }
+  }
+  return trajectories;
+}
+
 }  // namespace
 
 bool RolloutOptions::IsValid(std::string* why) const {
@@ -123,13 +226,22 @@ bool RolloutOptions::IsValid(std::string* why) const {
 }
 
 const char* ToString(RolloutOptions::Method method) {
-  return method == RolloutOptions::Method::kRk4 ? "rk4" : "dopri5";
+  switch (method) {
+    case RolloutOptions::Method::kRk4:
+      return "rk4";
+    case RolloutOptions::Method::kDopri5:
+      return "dopri5";
+    case RolloutOptions::Method::kExact:
+      return "exact";
+  }
+  return "unknown";
 }
 
 RolloutOptions::Method RolloutMethodFromString(const std::string& name) {
   if (name == "rk4") return RolloutOptions::Method::kRk4;
   if (name == "dopri5") return RolloutOptions::Method::kDopri5;
-  throw InputError("unknown integration method '" + name + "': expected rk4 or dopri5");
+  if (name == "exact") return RolloutOptions::Method::kExact;
+  throw InputError("unknown integration method '" + name + "': expected exact, rk4 or dopri5");
 }
 
 std::vector<Trajectory> Rollout(const VectorField& field, const Eigen::Matrix3Xd& starts,
@@ -137,20 +249,32 @@ std::vector<Trajectory> Rollout(const VectorField& field, const Eigen::Matrix3Xd
   if (options.world) {
     throw InputError("rollout options: 'world' needs a policy (a plain vector field has no frame)");
   }
+  if (options.method == RolloutOptions::Method::kExact) {
+    throw InputError(
+        "rollout options: method 'exact' needs a model (its flow is F(phi_t(F^-1(x0))) through "
+        "the model's network); a plain vector field has no closed-form flow: use rk4 or dopri5");
+  }
   return RolloutImpl(field, starts, options);
 }
 
 std::vector<Trajectory> Rollout(const Policy& policy, const Eigen::Matrix3Xd& starts,
                                 const RolloutOptions& options) {
-  PolicyWorkspace ws = policy.MakeWorkspace();
-  const VectorField field = [&policy, &ws](const Eigen::Vector3d& p_S) {
-    return policy.Velocity(p_S, ws);
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("rollout options: " + why);
+  const auto in_surface_frame = [&](const Eigen::Matrix3Xd& starts_S) {
+    if (options.method == RolloutOptions::Method::kExact) {
+      return ExactRollout(policy, starts_S, options);
+    }
+    PolicyWorkspace ws = policy.MakeWorkspace();
+    const VectorField field = [&policy, &ws](const Eigen::Vector3d& p_S) {
+      return policy.Velocity(p_S, ws);
+    };
+    return RolloutImpl(field, starts_S, options);
   };
-  if (!options.world) return RolloutImpl(field, starts, options);
+  if (!options.world) return in_surface_frame(starts);
   // A rigid change of frame commutes with the flow: integrate in S, report in W.
   const Eigen::Isometry3d& X_WS = policy.model().X_WS;
-  const Eigen::Matrix3Xd starts_S = X_WS.inverse() * starts;
-  std::vector<Trajectory> trajectories = RolloutImpl(field, starts_S, options);
+  std::vector<Trajectory> trajectories = in_surface_frame(X_WS.inverse() * starts);
   for (std::size_t j = 0; j < trajectories.size(); ++j) {
     Trajectory& trajectory = trajectories[j];
     trajectory.x = X_WS * trajectory.x;

@@ -2,7 +2,10 @@
 // The paper's base O.A.S. system in the surface frame's normalised coordinates (x, y, z), with
 // the surface the x,z-plane at y = 0. In polar coordinates (r, w) about `centre` in the x,z-plane:
 //   r' = mu (1 - r^2 / R^2) r,   w' = direction * angular_speed,   y' = -alpha y.
-// Its limit cycle is the circle r = R, y = 0, traced with period 2 pi / angular_speed.
+// Its limit cycle is the circle r = R, y = 0, traced with period 2 pi / angular_speed. Its flow
+// has a closed form (BaseSystem::Flow):
+//   r(t) = R / sqrt(1 + (R^2 / r0^2 - 1) e^(-2 mu t)),   w(t) = w0 + direction * angular_speed * t,
+//   y(t) = y0 e^(-alpha t).
 #include <string>
 
 #include <Eigen/Core>
@@ -51,6 +54,26 @@ class BaseSystem {
   // n points equally spaced in phase, starting at phi = 0, in the direction of travel.
   Eigen::Matrix2Xd SampleCycle(int n) const;
   FloquetMultipliers AnalyticMultipliers() const;
+
+  // The exact flow. The factors of the solution at time t that do not depend on the start, so
+  // that many starts at one time share them.
+  struct FlowFactors {
+    double radial_decay = 1.0;   // e^(-mu t)
+    double radial_growth = 0.0;  // sqrt(1 - e^(-2 mu t)), from expm1 (no cancellation near t = 0)
+    double cos_turn = 1.0, sin_turn = 0.0;  // of direction * angular_speed * t
+    double normal_decay = 1.0;              // e^(-alpha t)
+  };
+  // Throws nothing; t should be >= 0 (the flow backwards in time blows up in finite time).
+  FlowFactors FlowFactorsAt(double t) const noexcept;
+  // The state at time t of the trajectory from y0 = (x, y, z). The radius is computed as
+  // r0 / hypot(e^(-mu t), (r0/R) sqrt(1 - e^(-2 mu t))) for r0 <= R and as
+  // R / hypot(sqrt(1 - e^(-2 mu t)), (R/r0) e^(-mu t)) beyond, sums of non-negative terms that
+  // neither overflow nor cancel for any t >= 0, r0 >> R or r0 << R; the centre (r0 = 0) is a fixed
+  // point of the plane. Non-finite y0 gives a non-finite result.
+  Eigen::Vector3d Flow(const Eigen::Vector3d& y0, const FlowFactors& factors) const noexcept;
+  Eigen::Vector3d Flow(const Eigen::Vector3d& y0, double t) const noexcept {
+    return Flow(y0, FlowFactorsAt(t));
+  }
 
  private:
   BaseSystemParams params_;

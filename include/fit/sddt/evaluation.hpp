@@ -68,6 +68,10 @@ struct ContactEvaluationOptions {
   // mean radius): the paper's 1e-4 in normalised units.
   double contact_threshold = 1e-4;
   double abs_tol = 1e-8, rel_tol = 1e-8;  // Dormand-Prince, abs_tol relative to s
+  // How a model's rollouts are computed: by default its exact flow F(phi_t(F^-1(x0))) (closed
+  // form, no tolerance); kDopri5 and kRk4 integrate its vector field. The VectorField overload has
+  // no model, so there kExact means Dormand-Prince (as it always did); kRk4 is taken as asked.
+  RolloutOptions::Method method = RolloutOptions::Method::kExact;
   bool IsValid(std::string* why) const;
 };
 
@@ -90,12 +94,13 @@ struct ContactEvaluation {
   Eigen::Matrix2Xd points;  // the contact points (x, z), sketch units
 };
 
-// Rolls `field` out from ContactEvaluationStarts(sketch) for options.periods * period.
-// A diverging rollout is reported (ok = false), never thrown.
+// Rolls `field` out from ContactEvaluationStarts(sketch) for options.periods * period, with
+// Dormand-Prince (or RK4 when options.method asks for it). A diverging rollout is reported
+// (ok = false), never thrown.
 ContactEvaluation EvaluateContact(
     const VectorField& field, double period, const Eigen::Matrix2Xd& sketch,
     const ContactEvaluationOptions& options = ContactEvaluationOptions());
-// The same for a model (its Policy, its base period).
+// The same for a model (its Policy, its base period), by default with its exact flow.
 ContactEvaluation EvaluateContact(
     const Model& model, const Eigen::Matrix2Xd& sketch,
     const ContactEvaluationOptions& options = ContactEvaluationOptions());
