@@ -159,7 +159,8 @@ std::vector<Trajectory> ExactRollout(const Policy& policy, const Eigen::Matrix3X
     if (!y0.col(j).allFinite()) {
       unusable(j, "F^-1" + Point(u0.col(j)) + " is not finite (normalised units)");
     }
-    const double scale = std::max({1.0, u0.col(j).norm(), y0.col(j).norm()});
+    const double scale =
+        std::max({1.0, std::hypot(u0(0, j), u0(1, j)), std::hypot(y0(0, j), y0(1, j))});
     const double error = (back.col(j) - u0.col(j)).norm();
     if (!(error <= 1e-6 * scale)) {
       unusable(j, "F(F^-1" + Point(u0.col(j)) + ") = " + Point(back.col(j)) + " is " +
