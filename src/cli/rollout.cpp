@@ -44,7 +44,8 @@ Command SetupRollout(CLI::App& app) {
     std::string output;
   };
   auto options = std::make_shared<Options>();
-  CLI::App* sub = app.add_subcommand("rollout", "Integrate the policy from one or more starts");
+  CLI::App* sub = app.add_subcommand(
+      "rollout", "Trajectories of the policy from one or more starts (by default its exact flow)");
   Input(sub->add_option("MODEL", options->model, "Model file (JSON)")->required());
   const CLI::Validator xyz(
       [](std::string& value) {
