@@ -69,7 +69,21 @@ void BM_CheckAdmissibility(benchmark::State& state) {
   const Eigen::Matrix2Xd p = Ellipse(static_cast<int>(state.range(0)));
   for (auto _ : state) benchmark::DoNotOptimize(sddt::CheckAdmissibility(p).admissible);
 }
-BENCHMARK(BM_CheckAdmissibility)->Arg(500)->Arg(5000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CheckAdmissibility)->Arg(500)->Arg(5000)->Arg(2000000)->Unit(benchmark::kMillisecond);
+
+// The strict check (`--no-repair`) beside the default: what the stroke repair costs on a clean
+// curve, which it only inspects.
+void BM_CheckAdmissibilityNoRepair(benchmark::State& state) {
+  const Eigen::Matrix2Xd p = Ellipse(static_cast<int>(state.range(0)));
+  sddt::AdmissibilityOptions strict;
+  strict.repair.enabled = false;
+  for (auto _ : state) benchmark::DoNotOptimize(sddt::CheckAdmissibility(p, strict).admissible);
+}
+BENCHMARK(BM_CheckAdmissibilityNoRepair)
+    ->Arg(500)
+    ->Arg(5000)
+    ->Arg(2000000)
+    ->Unit(benchmark::kMillisecond);
 
 void BM_HausdorffPolylines(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
