@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "crossings_internal.hpp"
+#include "text_internal.hpp"
 #include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 #include "sddt/model.hpp"
@@ -38,17 +39,9 @@ namespace {
 using Epick = CGAL::Exact_predicates_inexact_constructions_kernel;
 constexpr size_t kMaxReportedCrossings = 100;
 
-std::string Num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-std::string Pt(const Eigen::Vector2d& p) { return "(" + Num(p.x()) + ", " + Num(p.y()) + ")"; }
-std::string Percent(double fraction) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.3g%%", 100.0 * fraction);
-  return buf;
-}
+using internal::Num;
+using internal::Percent;
+using internal::Pt;
 
 // Collinear up to round-off: every point within 1e-10 of the extent from the line through the
 // two points farthest apart (a relative test, so the verdict does not depend on scale or offset).

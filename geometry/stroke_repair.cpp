@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "crossings_internal.hpp"
+#include "text_internal.hpp"
 #include "sddt/error.hpp"
 #include "sddt/sketch.hpp"
 
@@ -26,17 +27,10 @@ constexpr int kMinHesitationPoints = 10;
 constexpr double kSpikeWidth = 0.3;
 constexpr int kSpikeSteps = 8;  // the walk from a tip, in steps of spike_length / kSpikeSteps
 
-std::string Num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
-std::string Pt(const Eigen::Vector2d& p) { return "(" + Num(p.x()) + ", " + Num(p.y()) + ")"; }
-std::string Percent(double fraction) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.3g%%", 100.0 * fraction);
-  return buf;
-}
+// Repairs are read by people: four digits.
+std::string Num(double v) { return internal::Num(v, 4); }
+std::string Pt(const Eigen::Vector2d& p) { return internal::Pt(p, 4); }
+using internal::Percent;
 
 // The stroke being repaired: points and, for each, the input point it comes from.
 struct Work {

@@ -16,6 +16,7 @@
 #include "sddt/fit.hpp"
 #include "sddt/rollout.hpp"
 #include "sddt/sketch.hpp"
+#include "testing/base_params.hpp"
 #include "testing/cli.hpp"
 #include "testing/shapes.hpp"
 
@@ -25,16 +26,6 @@ namespace {
 namespace fs = std::filesystem;
 using Method = RolloutOptions::Method;
 
-BaseSystemParams SkewedParams() {
-  BaseSystemParams p;
-  p.mu = 0.6;
-  p.alpha = 1.7;
-  p.radius = 1.4;
-  p.centre = Eigen::Vector2d(0.2, -0.3);
-  p.angular_speed = 1.2;
-  p.direction = -1;
-  return p;
-}
 
 VectorField FieldOf(const BaseSystem& g) {
   return [&g](const Eigen::Vector3d& x) { return g.Velocity(x); };
@@ -111,7 +102,7 @@ Eigen::Matrix3Xd StartsAround(const Policy& policy) {
 // The closed-form base flow.
 
 TEST(BaseFlow, ClosedFormMatchesDormandPrince) {
-  const BaseSystem g(SkewedParams());
+  const BaseSystem g(testing::SkewedBaseParams());
   Eigen::Matrix3Xd starts(3, 5);
   starts << 0.25, 2.0, -1.0, 0.2 + 1e-4, 30.0,  //
       0.7, -0.4, 0.0, 0.3, 2.0,                 //
@@ -169,7 +160,7 @@ TEST(BaseFlow, RadiusIsAccurateForExtremeStartsAndTimes) {
 }
 
 TEST(BaseFlow, TheCentreIsAFixedPointAndTheNormalDecays) {
-  const BaseSystemParams p = SkewedParams();
+  const BaseSystemParams p = testing::SkewedBaseParams();
   const BaseSystem g(p);
   for (double t : {0.0, 1.0, 50.0, 1e4, 1e300}) {
     const Eigen::Vector3d y = g.Flow(Eigen::Vector3d(p.centre.x(), 0.8, p.centre.y()), t);

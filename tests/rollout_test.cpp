@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "sddt/error.hpp"
+#include "testing/base_params.hpp"
 
 namespace sddt {
 namespace {
@@ -62,13 +63,7 @@ double DistanceToClosedPolyline(const Eigen::Vector2d& p, const Eigen::Matrix2Xd
 }
 
 TEST(Rollout, BaseSystemMatchesItsClosedForm) {
-  BaseSystemParams p;
-  p.mu = 0.6;
-  p.alpha = 1.7;
-  p.radius = 1.4;
-  p.centre = Eigen::Vector2d(0.2, -0.3);
-  p.angular_speed = 1.2;
-  p.direction = -1;
+  const BaseSystemParams p = testing::SkewedBaseParams();
   const BaseSystem g(p);
   Eigen::Matrix3Xd starts(3, 3);
   starts << 0.25, 2.0, -1.0, 0.7, -0.4, 0.0, -0.2, 1.5, -2.0;
