@@ -67,6 +67,73 @@ solvers::BackendResult RunBackend(Solver solver, solvers::BackendContext& contex
   return solvers::RunStaged(context, x0, solvers::MakeStageBackend(solver));
 }
 
+// One run of the whole pipeline and its evaluation.
+struct Attempt {
+  FitOptions options;
+  solvers::BackendResult result;
+  Model model;
+  bool evaluated = false;  // false: non-finite parameters
+  CycleEvaluation evaluation;
+  Verdict verdict;
+  bool stopped_by_user = false, time_up = false;
+};
+
+// Whether a is a better result than b: a good verdict first, then the smaller exact H.
+bool Better(const Attempt& a, const Attempt& b) {
+  if (!a.evaluated || !std::isfinite(a.evaluation.hausdorff)) return false;
+  if (!b.evaluated || !std::isfinite(b.evaluation.hausdorff)) return true;
+  const bool a_good = a.verdict.verdict == FitVerdict::kGood;
+  const bool b_good = b.verdict.verdict == FitVerdict::kGood;
+  if (a_good != b_good) return a_good;
+  return a.evaluation.hausdorff < b.evaluation.hausdorff;
+}
+
+// What the fit tries after a poor verdict (FitOptions::fallback), in order, each only while the
+// best result so far is still poor (solvers/README.md, "Fallback after a poor verdict").
+struct Fallback {
+  std::string name;
+  FitOptions options;
+  bool finish_only = false;  // only the finish, from the best result so far (same sizes)
+};
+
+std::vector<Fallback> FallbackSchedules(const FitOptions& sized) {
+  std::vector<Fallback> out;
+  // 1. A longer minimax finish from the result, for the near misses whose cycle follows the
+  //    sketch but whose H stays above the tolerance when the finish's budget runs out (on the
+  //    eagle the set-up alone spends the default one).
+  Fallback finish;
+  finish.name = "longer finish";
+  finish.options = sized;
+  finish.options.finish_budget_scale = 8.0;
+  finish.finish_only = true;
+  out.push_back(finish);
+  // 2. The whole fit again with the correspondence targets equally spaced along each blurred
+  //    curve (a blurred lobe or channel keeps its share of the cycle instead of crowding it into a
+  //    stub), a correspondence stage keeping its latest invertible point instead of being
+  //    rejected whole, a first blur of 16 % and 300 least-squares evaluations per level; and the
+  //    longer finish.
+  Fallback spaced;
+  spaced.name = "spaced correspondence";
+  spaced.options = sized;
+  spaced.options.correspondence_blur = {0.16, 0.08, 0.04, 0.02, 0.01, 0.005, 0.0};
+  spaced.options.correspondence_evaluations = 300;
+  spaced.options.correspondence_own_spacing = true;
+  spaced.options.correspondence_keep_invertible = true;
+  spaced.options.finish_budget_scale = 8.0;
+  out.push_back(spaced);
+  // 3. The same on 16 coupling blocks with a finer continuation: blur levels a factor sqrt(2)
+  //    apart from 8 % to 0.25 % of the perimeter, then the sketch, 200 evaluations each. For
+  //    the cycles that still fold (spiral arms, deep sinuses).
+  Fallback fine = spaced;
+  fine.name = "fine continuation";
+  fine.options.architecture.blocks = std::max(sized.architecture.blocks, 16);
+  fine.options.correspondence_blur = {0.08,  0.057, 0.04,   0.028,  0.02,   0.014,
+                                       0.01,  0.007, 0.005,  0.0035, 0.0025, 0.0};
+  fine.options.correspondence_evaluations = 200;
+  out.push_back(fine);
+  return out;
+}
+
 }  // namespace
 
 const char* ToString(Solver solver) {
@@ -177,6 +244,8 @@ bool FitOptions::IsValid(std::string* why) const {
   }
   if (correspondence_evaluations < 1 || correspondence_evaluations > 1000000)
     return fail("correspondence_evaluations must be in [1, 1000000]");
+  if (!(finish_budget_scale > 0.0) || finish_budget_scale > 1000.0)
+    return fail("finish_budget_scale must be in (0, 1000]");
   if (!(regularization >= 0.0) || !std::isfinite(regularization))
     return fail("regularization must be >= 0");
   if (regularization_samples < 0) return fail("regularization_samples must be >= 0");
@@ -347,49 +416,127 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
                      " MiB are allowed: use a smaller network, fewer active constraints or the "
                      "default solver");
   }
-  s.architecture = sizing.architecture.Describe();
-  s.num_parameters = static_cast<int>(sizing.architecture.NumParameters());  // <= kMaxParameters
-  s.complexity = sizing.complexity;
-  s.sketch_samples = sizing.sketch_samples;
-  s.cycle_samples = sizing.cycle_samples;
   FitOptions sized = options;
   sized.architecture = sizing.architecture;
   sized.sketch_samples = sizing.sketch_samples;
   sized.cycle_samples = sizing.cycle_samples;
 
-  solvers::ProblemSetup setup;
-  setup.sketch_samples = ResampleByArcLength(polyline, sized.sketch_samples);
-  setup.initial_phases = InitialPhases(setup.sketch_samples, direction);
-  // A sketch far denser than the samples resolve (a 2-million-point trace) would make every
-  // distance query and the AABB tree's build pay for vertices that change nothing.
-  setup.sketch_polyline =
-      polyline.cols() > kDenseSketchVertices
-          ? SimplifyClosedPolyline(polyline, 1e-6 * BoundingBoxDiagonal(polyline))
-          : polyline;
-  setup.cycle_samples = sized.cycle_samples;
-  setup.phase_variables = options.phase_variables;
-  const double reach = setup.sketch_samples.colwise().norm().maxCoeff();
-  setup.regularization_samples = Sunflower(options.regularization_samples, 1.1 * reach);
-  setup.regularization = options.regularization;
-  solvers::HausdorffProblem problem(setup, sized.architecture);
-  const CouplingInn initial(sized.architecture, sized.seed);
-  const Eigen::VectorXd x0 = problem.InitialVariables(initial.parameters());
-  solvers::BackendContext context(sized, problem, start, sized.max_time_in_seconds, &s.log);
-  solvers::BackendResult result = RunBackend(sized.solver, context, x0);
+  // One attempt of the whole pipeline under these (sized) options, evaluated like `sddt eval`.
+  auto attempt = [&](const FitOptions& o, const Eigen::VectorXd* finish_from = nullptr) {
+    Attempt a;
+    a.options = o;
+    solvers::ProblemSetup setup;
+    setup.sketch_samples = ResampleByArcLength(polyline, o.sketch_samples);
+    setup.initial_phases = InitialPhases(setup.sketch_samples, direction);
+    // A sketch far denser than the samples resolve (a 2-million-point trace) would make every
+    // distance query and the AABB tree's build pay for vertices that change nothing.
+    setup.sketch_polyline =
+        polyline.cols() > kDenseSketchVertices
+            ? SimplifyClosedPolyline(polyline, 1e-6 * BoundingBoxDiagonal(polyline))
+            : polyline;
+    setup.cycle_samples = o.cycle_samples;
+    setup.phase_variables = o.phase_variables;
+    const double reach = setup.sketch_samples.colwise().norm().maxCoeff();
+    setup.regularization_samples = Sunflower(o.regularization_samples, 1.1 * reach);
+    setup.regularization = o.regularization;
+    solvers::HausdorffProblem problem(setup, o.architecture);
+    const CouplingInn initial(o.architecture, o.seed);
+    const Eigen::VectorXd x0 = problem.InitialVariables(initial.parameters());
+    solvers::BackendContext context(o, problem, start, o.max_time_in_seconds, &s.log);
+    if (finish_from == nullptr) {
+      a.result = RunBackend(o.solver, context, x0);
+    } else {
+      // Only the backend's finish, from a result of the same problem.
+      const solvers::StageBackend backend = solvers::MakeStageBackend(o.solver);
+      context.SetStagePrefix("finish");
+      a.result = backend.finish ? backend.finish(context, *finish_from) : solvers::BackendResult();
+      if (a.result.termination == FitTermination::kFailure ||
+          a.result.x.size() != finish_from->size()) {
+        a.result.x = *finish_from;
+      }
+      context.SetStagePrefix("");
+    }
+    a.stopped_by_user = context.StoppedByUser();
+    a.time_up = context.TimeUp();
+    a.model.architecture = o.architecture;
+    a.model.parameters = a.result.x.head(problem.num_parameters());
+    a.model.base.mu = options.mu;
+    a.model.base.alpha = options.alpha;
+    a.model.base.radius = 1.0;
+    a.model.base.centre.setZero();
+    a.model.base.direction = direction;
+    a.model.normalisation = normalisation;
+    a.model.X_WS = sketch.X_WS();
+    if (a.model.parameters.allFinite()) {
+      // The same evaluation as `sddt eval`, in the sketch's units.
+      a.evaluation = EvaluateCycle(a.model, cleaned);
+      a.verdict = JudgeCycle(a.evaluation, options.verdict);
+      a.evaluated = true;
+    }
+    return a;
+  };
+  Attempt best = attempt(sized);
+  // After a poor verdict: the fallback schedules, each while the best result is still poor and
+  // the budget lasts; a candidate is kept only when it is better and ran to its end (a candidate
+  // cut by the time limit is not kept, so the result does not depend on the machine's load more
+  // than the first attempt's does). A good first fit costs nothing more. An explicit evaluation
+  // budget covers one attempt: no fallback. Only the default pipeline has one (the other solvers
+  // are the comparisons, run as they are).
+  if (options.fallback && options.solver == Solver::kDefault && options.max_iterations == 0) {
+    std::string tried;
+    for (const Fallback& fallback : FallbackSchedules(sized)) {
+      if (best.evaluated && best.verdict.verdict == FitVerdict::kGood) break;
+      if (best.stopped_by_user || best.time_up) break;
+      const std::size_t first_row = s.log.size();
+      Attempt candidate;
+      try {
+        candidate = fallback.finish_only ? attempt(fallback.options, &best.result.x)
+                                         : attempt(fallback.options);
+      } catch (const Error&) {  // e.g. a cycle the evaluation cannot use: not a result
+        candidate.evaluated = false;
+      }
+      if (fallback.finish_only && candidate.evaluated) {
+        // The stages' counts and status carry over to the finished result.
+        solvers::BackendResult merged = best.result;
+        merged.x = candidate.result.x;
+        merged.iterations += candidate.result.iterations;
+        merged.function_evaluations += candidate.result.function_evaluations;
+        merged.jacobian_evaluations += candidate.result.jacobian_evaluations;
+        merged.backend_status += "; " + fallback.name + ": " + candidate.result.backend_status;
+        candidate.result = merged;
+      }
+      for (std::size_t r = first_row; r < s.log.size(); ++r) {
+        s.log[r].stage = "fallback " + fallback.name + ": " + s.log[r].stage;
+      }
+      std::ostringstream note;
+      note << fallback.name << " ";
+      if (candidate.evaluated) {
+        note << "H " << std::setprecision(3) << candidate.evaluation.hausdorff_normalised;
+        if (candidate.verdict.verdict == FitVerdict::kGood) note << " good";
+      } else {
+        note << "failed";
+      }
+      if (candidate.time_up || candidate.stopped_by_user) {
+        note << " (cut by the time limit, not kept)";
+        best.time_up |= candidate.time_up;
+        best.stopped_by_user |= candidate.stopped_by_user;
+      } else if (Better(candidate, best)) {
+        note << " (kept)";
+        best = std::move(candidate);
+      }
+      tried += (tried.empty() ? "" : "; ") + note.str();
+    }
+    if (!tried.empty()) best.result.message += "; poor verdict, fallbacks: " + tried;
+  }
 
-  Model model;
-  model.architecture = sized.architecture;
-  model.parameters = result.x.head(problem.num_parameters());
-  model.base.mu = options.mu;
-  model.base.alpha = options.alpha;
-  model.base.radius = 1.0;
-  model.base.centre.setZero();
-  model.base.direction = direction;
-  model.normalisation = normalisation;
-  model.X_WS = sketch.X_WS();
-
+  const solvers::BackendResult& result = best.result;
+  s.architecture = best.options.architecture.Describe();
+  s.num_parameters = static_cast<int>(best.options.architecture.NumParameters());
+  s.complexity = sizing.complexity;
+  s.sketch_samples = best.options.sketch_samples;
+  s.cycle_samples = best.options.cycle_samples;
   s.termination = result.termination;
-  if (context.StoppedByUser() && result.termination != FitTermination::kFailure) {
+  if (best.stopped_by_user && result.termination != FitTermination::kFailure) {
     s.termination = FitTermination::kUserStopped;
   }
   s.backend_status = result.backend_status;
@@ -397,22 +544,20 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
   s.iterations = result.iterations;
   s.function_evaluations = result.function_evaluations;
   s.jacobian_evaluations = result.jacobian_evaluations;
-  if (!model.parameters.allFinite()) {
+  if (!best.evaluated) {
     s.termination = FitTermination::kFailure;
     s.message = "the solver returned non-finite parameters";
     s.verdict_reasons = {s.message};
   } else {
-    // The same evaluation as `sddt eval`, in the sketch's units.
-    const CycleEvaluation h = EvaluateCycle(model, cleaned);
+    const CycleEvaluation& h = best.evaluation;
     s.hausdorff = h.hausdorff;
     s.sketch_to_cycle = h.sketch_to_cycle;
     s.cycle_to_sketch = h.cycle_to_sketch;
     s.hausdorff_normalised = h.bbox_diagonal > 0 ? h.hausdorff_normalised : -1.0;
     s.length_ratio = h.length_ratio;
     s.max_condition = h.max_condition;
-    const Verdict verdict = JudgeCycle(h, options.verdict);
-    s.verdict = verdict.verdict;
-    s.verdict_reasons = verdict.reasons;
+    s.verdict = best.verdict.verdict;
+    s.verdict_reasons = best.verdict.reasons;
     if (!std::isfinite(s.hausdorff)) {
       s.termination = FitTermination::kFailure;
       s.message = "non-finite Hausdorff distance";
@@ -421,7 +566,7 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
   s.total_time_in_seconds =
       std::chrono::duration<double>(solvers::BackendContext::Clock::now() - start).count();
   s.cpu_time_in_seconds = ThreadCpuSeconds() - cpu_start;
-  return model;
+  return best.model;
 }
 
 }  // namespace sddt

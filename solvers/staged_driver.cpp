@@ -122,7 +122,16 @@ std::function<BackendResult(BackendContext&, const Eigen::VectorXd&)> MakeMinima
                      "' is not in this build");
   }
   return [dual](BackendContext& context, const Eigen::VectorXd& x) {
-    return RunMinimaxFinish(context, x, *dual);
+    MinimaxFinishOptions finish;
+    const double scale = context.options().finish_budget_scale;
+    if (scale != 1.0) {
+      // The deterministic budget (work units, iterations) scales; the CPU safety net scales twice
+      // as much, so that it stays a net on a slow or loaded machine and not the budget.
+      finish.work_units *= scale;
+      finish.max_iterations = static_cast<int>(std::lround(finish.max_iterations * scale));
+      finish.max_cpu_seconds *= 2.0 * scale;
+    }
+    return RunMinimaxFinish(context, x, *dual, finish);
   };
 }
 
@@ -203,7 +212,7 @@ std::vector<FitStage> MakeSchedule(const FitOptions& options, const StageBackend
 }
 
 void BlurredSketch(const Eigen::Matrix2Xd& polyline, int n, double sigma, Eigen::Matrix2Xd* samples,
-                   Eigen::Matrix2Xd* dense_out) {
+                   Eigen::Matrix2Xd* dense_out, BlurSpacing spacing) {
   // The blur runs on a grid fine enough for its scale (about 40 points per sigma, at least 1 024,
   // at most 4 n) and the n samples are read off it by linear interpolation: the cost is about
   // 6 sigma M^2 <= 10^4 / sigma operations whatever n, where a 4 n grid cost 24 sigma n^2 (minutes
@@ -223,6 +232,12 @@ void BlurredSketch(const Eigen::Matrix2Xd& polyline, int n, double sigma, Eigen:
       blurred.col(k) += kernel[i + half] * dense.col(source);
     }
   }
+  *dense_out = blurred;
+  if (spacing == BlurSpacing::kOwnArcLength) {
+    // The first sample stays the blur of the sketch's first one, so the phases' offset holds.
+    *samples = ResampleByArcLength(blurred, n);
+    return;
+  }
   samples->resize(2, n);
   for (int k = 0; k < n; ++k) {
     const double u = static_cast<double>(k) * grid / n;
@@ -230,7 +245,6 @@ void BlurredSketch(const Eigen::Matrix2Xd& polyline, int n, double sigma, Eigen:
     const double f = u - i;
     samples->col(k) = (1.0 - f) * blurred.col(i) + f * blurred.col((i + 1) % grid);
   }
-  *dense_out = blurred;
 }
 
 BackendResult RunStaged(BackendContext& context, const Eigen::VectorXd& x0,
@@ -250,20 +264,28 @@ BackendResult RunStaged(BackendContext& context, const Eigen::VectorXd& x0,
   Eigen::VectorXd x = x0;
   bool usable = false, failed_stage = false, solved = false;
   double current_blur = 0.0;
+  FitStage::Kind current_kind = FitStage::Kind::kHausdorff;
   bool first_hausdorff = true;
   for (int i = 0; i < count && !context.TimeUp(); ++i) {
     const FitStage& stage = stages[i];
     const bool hausdorff = stage.kind == FitStage::Kind::kHausdorff;
-    if (stage.blur != current_blur) {
+    // The targets change with the blur, and with the kind of stage at the same blur (spacing).
+    if (stage.blur != current_blur || (stage.blur > 0.0 && stage.kind != current_kind)) {
       if (stage.blur > 0.0) {
         Eigen::Matrix2Xd samples, dense;
+        // Correspondence stages hold the phases at equal steps: with correspondence_own_spacing
+        // their targets are equally spaced along the blurred curve itself (see BlurSpacing).
         BlurredSketch(problem.setup().sketch_polyline, problem.num_sketch_terms(), stage.blur,
-                      &samples, &dense);
+                      &samples, &dense,
+                      hausdorff || !options.correspondence_own_spacing
+                          ? BlurSpacing::kSketchArcLength
+                          : BlurSpacing::kOwnArcLength);
         problem.SetTargets(samples, dense);
       } else {
         problem.SetTargets(problem.setup().sketch_samples, problem.setup().sketch_polyline);
       }
       current_blur = stage.blur;
+      current_kind = stage.kind;
     }
     if (!phase_variables) {
       // Phases are data: the arc-length phases while fitting correspondences, then the nearest

@@ -73,11 +73,24 @@ std::vector<FitStage> MakeSchedule(const FitOptions& options, const StageBackend
 BackendResult RunStaged(BackendContext& context, const Eigen::VectorXd& x0,
                         const StageBackend& backend);
 
+// Where BlurredSketch puts its n samples on the blurred curve.
+enum class BlurSpacing {
+  // At the arc-length positions of an n-point resampling of the sketch (each sample is the blur
+  // of the sketch sample with its index).
+  kSketchArcLength,
+  // Equally spaced along the blurred curve's own arc length, the first at the blur of the
+  // sketch's first point. The blur shrinks a channel or a thin lobe to a short stub that keeps
+  // all of the feature's samples: at the sketch's positions, samples held at equal phases would
+  // ask F to squeeze a large share of the base cycle into a few percent of the curve (J_F close
+  // to singular, beyond double precision on a leaf with deep sinuses). The correspondence stages
+  // use it with FitOptions::correspondence_own_spacing (the default fit's fallback schedules).
+  kOwnArcLength,
+};
+
 // The closed polyline blurred along its arc length by a circular Gaussian of standard deviation
-// sigma (a fraction of the perimeter): n samples at the arc-length positions of an n-point
-// resampling, and the blurred polyline (about 40 points per sigma, 1 024 to 4 n). Its cost does
-// not grow with n beyond the resampling.
+// sigma (a fraction of the perimeter): n samples spaced as asked, and the blurred polyline (about
+// 40 points per sigma, 1 024 to 4 n). Its cost does not grow with n beyond the resampling.
 void BlurredSketch(const Eigen::Matrix2Xd& polyline, int n, double sigma, Eigen::Matrix2Xd* samples,
-                   Eigen::Matrix2Xd* dense);
+                   Eigen::Matrix2Xd* dense, BlurSpacing spacing = BlurSpacing::kSketchArcLength);
 
 }  // namespace sddt::solvers

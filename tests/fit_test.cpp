@@ -136,6 +136,50 @@ TEST(Fit, DeterministicForASeed) {
   EXPECT_EQ(ma.parameters, mb.parameters);
 }
 
+// The fallback after a poor verdict (FitOptions::fallback): a good fit runs no fallback (no log
+// row, no note, the same fit as without it); a poor one (here: a tolerance no fit can meet) runs
+// the fallback schedules, keeps a result no worse than the first attempt's and says so. (The
+// minimax finish's CPU safety net can stop a finish an iteration early on a loaded machine, so
+// two runs are compared by their H, within 2 %, not bit for bit.)
+TEST(Fit, TheFallbackRunsOnlyAfterAPoorVerdictAndNeverMakesTheFitWorse) {
+  FitOptions o = SmallOptions("default");
+  o.max_iterations = 0;  // an explicit budget covers one attempt: no fallback
+  const Eigen::Matrix2Xd sketch = Ellipse(2.0, 1.0, 100);
+  auto fallback_rows = [](const FitSummary& s) {
+    int rows = 0;
+    for (const FitIteration& row : s.log) rows += row.stage.rfind("fallback ", 0) == 0 ? 1 : 0;
+    return rows;
+  };
+  FitSummary good, good_without;
+  FitPoints(sketch, o, &good);
+  ASSERT_EQ(good.verdict, FitVerdict::kGood) << good.FullReport();
+  EXPECT_EQ(fallback_rows(good), 0);
+  EXPECT_EQ(good.message.find("fallback"), std::string::npos) << good.message;
+  FitOptions off = o;
+  off.fallback = false;
+  FitPoints(sketch, off, &good_without);
+  EXPECT_NEAR(good_without.hausdorff_normalised, good.hausdorff_normalised,
+              0.02 * good.hausdorff_normalised);
+  EXPECT_EQ(fallback_rows(good_without), 0);
+
+  o.verdict.max_hausdorff_normalised = 1e-9;  // poor whatever the fit
+  off.verdict.max_hausdorff_normalised = 1e-9;
+  FitSummary first, poor, again;
+  FitPoints(sketch, off, &first);
+  ASSERT_EQ(first.verdict, FitVerdict::kPoor);
+  EXPECT_EQ(fallback_rows(first), 0);
+  FitPoints(sketch, o, &poor);
+  EXPECT_EQ(poor.verdict, FitVerdict::kPoor);
+  EXPECT_GT(fallback_rows(poor), 0);
+  EXPECT_NE(poor.message.find("poor verdict, fallbacks: longer finish"), std::string::npos)
+      << poor.message;
+  EXPECT_NE(poor.message.find("fine continuation"), std::string::npos) << poor.message;
+  EXPECT_LE(poor.hausdorff_normalised, 1.02 * first.hausdorff_normalised);
+  FitPoints(sketch, o, &again);
+  EXPECT_NEAR(again.hausdorff_normalised, poor.hausdorff_normalised,
+              0.02 * poor.hausdorff_normalised);
+}
+
 TEST(Fit, RefusesInadmissibleSketchesAndBadOptions) {
   FitOptions o = SmallOptions("lbfgs-smooth");
   FitSummary summary;

@@ -129,6 +129,33 @@ TEST(StagedDriver, BlurredSketchOfACircleIsTheKnownSmallerCircle) {
   }
 }
 
+// With the blurred curve's own spacing the samples are equally spaced along it (a comb's teeth
+// blur into short stubs that keep all their samples at the sketch's spacing) and start at the
+// same point; the blurred polyline is the same either way.
+TEST(StagedDriver, BlurredSketchOwnSpacingIsEqualAlongTheBlurredCurve) {
+  const Eigen::Matrix2Xd comb = Comb(4, 0.08, 0.6);
+  const int n = 256;
+  Eigen::Matrix2Xd own, own_dense, sketch, sketch_dense;
+  BlurredSketch(comb, n, 0.04, &own, &own_dense, BlurSpacing::kOwnArcLength);
+  BlurredSketch(comb, n, 0.04, &sketch, &sketch_dense, BlurSpacing::kSketchArcLength);
+  ASSERT_EQ(own.cols(), n);
+  EXPECT_EQ(own_dense, sketch_dense);
+  EXPECT_LT((own.col(0) - sketch.col(0)).norm(), 1e-12);
+  auto steps = [](const Eigen::Matrix2Xd& p) {
+    Eigen::VectorXd d(p.cols());
+    for (Eigen::Index k = 0; k < p.cols(); ++k) d[k] = (p.col((k + 1) % p.cols()) - p.col(k)).norm();
+    return d;
+  };
+  const Eigen::VectorXd d_own = steps(own), d_sketch = steps(sketch);
+  EXPECT_LT(d_own.maxCoeff(), 1.02 * d_own.mean());
+  EXPECT_GT(d_own.minCoeff(), 0.9 * d_own.mean());
+  // At the sketch's spacing the teeth's stubs crowd their samples: steps differ several fold.
+  EXPECT_GT(d_sketch.maxCoeff(), 4.0 * d_sketch.minCoeff());
+  // Every sample lies on the blurred polyline.
+  const PolylineDistance on_dense(own_dense);
+  for (Eigen::Index k = 0; k < n; k += 7) EXPECT_LT(on_dense.Distance(own.col(k)), 1e-9) << k;
+}
+
 // A stage that leaves F non-invertible in double precision on the cycle (what a degenerate,
 // folded map does; no model file could hold it) is rejected: the driver keeps where it was.
 // A 1.4 x 0.7 ellipse of 64 samples with uniform phases, 32 cycle samples.
@@ -336,6 +363,25 @@ TEST(StagedDriver, NarrowChannelAndThinLobesFitWithoutFolding) {
     EXPECT_LE(summary.hausdorff_normalised, 0.01) << name;
     EXPECT_NEAR(summary.length_ratio, 1.0, 0.1) << name;
   }
+}
+
+// The class the fallback is for (FitOptions::fallback): the dataset's fluffy-cloud, a double
+// spiral of thin arms. The default schedule folds it (the cycle 2.3 times the sketch's length,
+// H 0.09 of the diagonal at seed 0); after that poor verdict the fallbacks run, and the finer
+// continuation on the larger network follows the arms: good, as long as the sketch within 10 %.
+TEST(StagedDriver, AFoldedSpiralIsRescuedByTheFallback) {
+  const Sketch sketch =
+      ReadSketch(std::string(SDDT_SOURCE_DIR) + "/datasets/silhouettes/fluffy-cloud.csv");
+  FitOptions options;
+  options.max_time_in_seconds = 3600.0;  // bounded by evaluations, not by this machine's speed
+  FitSummary summary;
+  Fit(SurfaceSketch::Prepare(sketch.points), options, &summary);
+  EXPECT_NE(summary.message.find("poor verdict, fallbacks: longer finish"), std::string::npos)
+      << summary.message;
+  EXPECT_NE(summary.message.find("fine continuation"), std::string::npos) << summary.message;
+  EXPECT_EQ(summary.verdict, FitVerdict::kGood) << summary.FullReport();
+  EXPECT_LE(summary.hausdorff_normalised, 0.01);
+  EXPECT_NEAR(summary.length_ratio, 1.0, 0.1);
 }
 
 }  // namespace

@@ -8,11 +8,19 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "backend.hpp"
 
 namespace sddt::solvers {
 namespace {
+
+// A correspondence point must pass the staged driver's invertibility check (as many phases, the
+// round-trip margin of HausdorffProblem::CycleIsInvertible).
+constexpr int kInvertibilityPhases = 1024;
+// How many of the latest improving points a correspondence stage keeps to fall back on.
+constexpr std::size_t kKeptImprovements = 64;
 
 struct SmoothState {
   BackendContext* context = nullptr;
@@ -24,6 +32,11 @@ struct SmoothState {
   Eigen::VectorXd sq, grad;
   // Correspondence stage: the mean of the sketch terms alone, phases held where they are.
   bool correspondence = false;
+  // Whether the result must keep F invertible on the base cycle with a margin: then every point
+  // that improved on the best is kept (in order), and Finish returns the last of them that passes
+  // (usually the best itself: one check per stage; the latest kKeptImprovements are kept).
+  bool keep_invertible = false;
+  std::vector<Eigen::VectorXd> improvements;
 };
 
 // Soft maximum and its weights (softmax), computed around the max so nothing overflows.
@@ -68,6 +81,12 @@ double Objective(unsigned n, const double* x_raw, double* grad_raw, void* data) 
   if (merit < state->best_merit && std::isfinite(value)) {
     state->best_merit = merit;
     state->best_x = xv;
+    if (state->keep_invertible) {
+      if (state->improvements.size() >= kKeptImprovements) {
+        state->improvements.erase(state->improvements.begin());
+      }
+      state->improvements.push_back(xv);
+    }
   }
   if (state->evaluations % 10 == 0) state->context->Report(state->stage, value, max_term);
   if (state->context->TimeUp()) throw nlopt::forced_stop();
@@ -99,6 +118,17 @@ BackendResult Finish(BackendContext& context, const SmoothState& state, const Ei
                      const std::string& status, const std::string& done) {
   BackendResult result;
   result.x = state.best_x;
+  if (state.keep_invertible) {
+    // The newest improving point whose cycle round trip keeps the margin; else the start.
+    const HausdorffProblem& problem = context.problem();
+    result.x = x0;
+    for (auto it = state.improvements.rbegin(); it != state.improvements.rend(); ++it) {
+      if (problem.CycleIsInvertible(*it, kInvertibilityPhases, nullptr)) {
+        result.x = *it;
+        break;
+      }
+    }
+  }
   result.backend_status = "LBFGS: " + status;
   result.function_evaluations = result.jacobian_evaluations = state.evaluations;
   result.iterations = state.evaluations;
@@ -143,6 +173,11 @@ BackendResult RunCorrespondenceLbfgs(BackendContext& context, const Eigen::Vecto
   SmoothState state;
   state.context = &context;
   state.correspondence = true;
+  // The least squares can pass through (and end at) maps that squeeze part of the cycle beyond
+  // double precision; with correspondence_keep_invertible the stage then keeps its latest
+  // improving point before that instead of being rejected whole by the driver (the start itself
+  // passed the check, or an earlier stage would have been rejected).
+  state.keep_invertible = context.options().correspondence_keep_invertible;
   state.best_x = x0;
   state.stage = "correspondence least squares";
   std::string status;

@@ -32,7 +32,7 @@ struct FitCliOptions {
   FitOptions fit;
   double max_gap = 0.05;
   bool json = false, quiet = false, no_phases = false, no_coarse_to_fine = false, strict = false,
-       no_correspondence = false;
+       no_correspondence = false, no_fallback = false;
   CLI::Option* blocks_option = nullptr;
   int threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 };
@@ -99,6 +99,9 @@ Command SetupFit(CLI::App& app) {
   sub->add_flag("--no-correspondence", o->no_correspondence,
                 "Skip the first stages that fit F by least squares to the sketch in arc-length "
                 "order (they keep narrow channels and thin lobes from folding)");
+  sub->add_flag("--no-fallback", o->no_fallback,
+                "After a poor verdict, do not rerun the fit with the fallback schedules (a longer "
+                "finish, then a finer correspondence continuation on a larger network)");
   sub->add_flag("--no-phases", o->no_phases,
                 "Re-assign sketch phases to the nearest cycle sample instead of optimising them");
   sub->add_option("--max-gap", o->max_gap, "Largest closing gap, as a fraction of the perimeter")
@@ -141,6 +144,7 @@ Command SetupFit(CLI::App& app) {
             options.phase_variables = !o->no_phases;
             if (o->no_coarse_to_fine) options.coarse_to_fine.clear();
             if (o->no_correspondence) options.correspondence_blur.clear();
+            if (o->no_fallback) options.fallback = false;
             // An explicit block count is used as given.
             if (o->blocks_option->count() > 0) options.grow_with_complexity = false;
             std::string why;

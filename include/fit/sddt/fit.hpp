@@ -74,6 +74,22 @@ struct FitOptions {
   // folding over narrow channels and thin lobes (tangled fits). Empty: no such stages.
   std::vector<double> correspondence_blur = {0.08, 0.04, 0.02, 0.01, 0.0};
   int correspondence_evaluations = 100;  // per correspondence stage
+  // Where the correspondence stages' targets sit on each blurred sketch: equally spaced along the
+  // blurred curve's own arc length (true), or at the sketch's arc-length positions (false).
+  bool correspondence_own_spacing = false;
+  // Whether a correspondence stage whose best point fails the invertibility check keeps its latest
+  // improving point that passes (true) instead of being rejected whole (false).
+  bool correspondence_keep_invertible = false;
+  // The minimax finish's deterministic budget (work units, iterations) times this (its CPU safety
+  // net twice as much); in (0, 1000].
+  double finish_budget_scale = 1.0;
+  // Default solver: after a poor verdict (FitSummary::verdict), the fit is tried again with the fallback
+  // schedules in turn (a longer finish from the result; the correspondence targets spaced along
+  // each blurred curve; that on 16 blocks with a finer continuation), while the best result is
+  // poor and the budget lasts, and the better result is kept: a good verdict first, then the
+  // smaller H (a candidate cut by the time limit is not kept). A good fit costs nothing more; an
+  // explicit max_iterations runs one attempt. solvers/README.md has the measurements.
+  bool fallback = true;
   // Coarse to fine: the first Hausdorff stages fit the sketch blurred by these standard deviations
   // (fractions of the perimeter, one per stage), so that the cycle finds the overall shape before
   // it is drawn into narrow features; the later stages fit the sketch itself. Empty: the sketch
