@@ -94,8 +94,11 @@ struct MinimaxFinishOptions {
   // and each iteration as P (N + max_live^2 / 4) for the N points of the finish's problem
   // (measured on this machine at about 4e8 units per CPU second, solvers/README.md); 0: none.
   double work_units = 4e8;
-  // A safety net on slower machines: the finish's thread CPU time (set-up included).
-  double max_cpu_seconds = 0.9;
+  // A safety net on much slower machines: the finish's thread CPU time (set-up included). Three
+  // times what the work budget costs here, so that on a loaded or slower machine the work budget,
+  // which is the same everywhere, still decides (a net at 0.9 s bound under load and made the
+  // same seed give H differing by up to 4 %).
+  double max_cpu_seconds = 3.0;
   int max_live = 128;             // at most this many live terms (the largest)
   double live_margin = 0.5;       // live: terms >= (1 - margin) * the largest
   double phase_weight = 1.0;      // W on the live phases (theta: 1)
