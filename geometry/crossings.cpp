@@ -1,5 +1,12 @@
 // Self-intersections of a polyline: candidate pairs from CGAL's box intersection, then exact
 // segment intersections (Epeck), so that locations group exactly.
+// GCC 12 with the sanitizers' instrumentation reports a false "may be used uninitialized" in
+// CGAL's Epic_converter (a std::pair<Segment_2, bool> built on both of its return paths) when
+// the exact segment predicates are inlined here; the release build does not.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #include <algorithm>
 #include <map>
 #include <set>
