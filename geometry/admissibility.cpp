@@ -22,11 +22,12 @@
 #include <nlohmann/json.hpp>
 
 #include "crossings_internal.hpp"
-#include "text_internal.hpp"
 #include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 #include "sddt/model.hpp"
 #include "sddt/sketch.hpp"
+#include "stroke_repair_internal.hpp"
+#include "text_internal.hpp"
 
 namespace sddt {
 
@@ -190,14 +191,7 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
 
   // Clean-up: exact consecutive duplicates, and an exact repeat of the first point at the end.
   const Eigen::Index n = points.cols();
-  for (size_t k = 0; k < stroke_starts.size(); ++k) {
-    const int before = k == 0 ? 0 : stroke_starts[k - 1];
-    if (stroke_starts[k] <= before || stroke_starts[k] >= n) {
-      throw InputError("stroke " + std::to_string(k + 2) + " starts at point " +
-                       std::to_string(stroke_starts[k]) + ": expected a start after point " +
-                       std::to_string(before) + " and before " + std::to_string(n));
-    }
-  }
+  internal::CheckStrokeStarts(stroke_starts, n);
   std::vector<Eigen::Index> kept;
   std::vector<int> starts;  // stroke starts as positions in kept
   size_t next_start = 0;

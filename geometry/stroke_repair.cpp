@@ -13,9 +13,10 @@
 #include <optional>
 
 #include "crossings_internal.hpp"
-#include "text_internal.hpp"
 #include "sddt/error.hpp"
 #include "sddt/sketch.hpp"
+#include "stroke_repair_internal.hpp"
+#include "text_internal.hpp"
 
 namespace sddt {
 namespace {
@@ -41,6 +42,13 @@ struct Work {
     if (!p.empty() && p.back() == x) return;  // no zero-length segments
     p.push_back(x);
     src.push_back(from);
+  }
+  // A closed stroke does not repeat its first point at the end; true when one was dropped.
+  bool DropClosingRepeat() {
+    if (p.size() < 2 || p.back() != p.front()) return false;
+    p.pop_back();
+    src.pop_back();
+    return true;
   }
 };
 
@@ -268,10 +276,7 @@ void TrimOvershoot(Work* w, double max_gap_fraction, const StrokeRepairOptions& 
     cut.Add(best->point, w->src[static_cast<size_t>(i)]);
     for (int k = i + 1; k <= j; ++k)
       cut.Add(w->p[static_cast<size_t>(k)], w->src[static_cast<size_t>(k)]);
-    if (cut.size() > 1 && cut.p.back() == cut.p.front()) {
-      cut.p.pop_back();
-      cut.src.pop_back();
-    }
+    cut.DropClosingRepeat();
     StrokeRepair r;
     r.kind = StrokeRepair::Kind::kOvershoot;
     r.point = best->point;
@@ -455,10 +460,7 @@ bool RemoveLoopsOnce(Work* w, bool closed, double diagonal, const StrokeRepairOp
       k = loop.j;  // resume after the loop's last point
     }
   }
-  if (closed && next.size() > 1 && next.p.back() == next.p.front()) {
-    next.p.pop_back();
-    next.src.pop_back();
-  }
+  if (closed) next.DropClosingRepeat();
   if (next.size() < 3) return false;
   *w = std::move(next);
   return true;
@@ -570,10 +572,7 @@ bool RemoveSpikes(Work* w, bool closed, double diagonal, const StrokeRepairOptio
     if (!removed[static_cast<size_t>(k)])
       next.Add(w->p[static_cast<size_t>(k)], w->src[static_cast<size_t>(k)]);
   }
-  if (closed && next.size() > 1 && next.p.back() == next.p.front()) {
-    next.p.pop_back();
-    next.src.pop_back();
-  }
+  if (closed) next.DropClosingRepeat();
   *w = std::move(next);
   return true;
 }
@@ -587,6 +586,19 @@ bool IsClosed(const Work& w, bool explicitly, double max_gap_fraction) {
 }
 
 }  // namespace
+
+void internal::CheckStrokeStarts(const std::vector<int>& stroke_starts, Eigen::Index n) {
+  for (size_t k = 0; k < stroke_starts.size(); ++k) {
+    const int start = stroke_starts[k];
+    const int before = k == 0 ? 0 : stroke_starts[k - 1];
+    if (start <= before || start >= n) {
+      throw InputError("stroke " + std::to_string(k + 2) + " starts at point " +
+                       std::to_string(start) + ": expected a start after point " +
+                       std::to_string(before) + " and before " + std::to_string(n) +
+                       " (an empty stroke?)");
+    }
+  }
+}
 
 const char* ToString(StrokeRepair::Kind kind) {
   switch (kind) {
@@ -628,24 +640,13 @@ bool StrokeRepairOptions::IsValid(std::string* why) const {
 RepairedStroke RepairStroke(const StrokeInput& input, const StrokeRepairOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("StrokeRepairOptions: " + why);
-  const int n = static_cast<int>(input.points.cols());
-  for (size_t k = 0; k < input.stroke_starts.size(); ++k) {
-    const int start = input.stroke_starts[k];
-    const int before = k == 0 ? 0 : input.stroke_starts[k - 1];
-    if (start <= before || start >= n) {
-      throw InputError("stroke " + std::to_string(k + 2) + " starts at point " +
-                       std::to_string(start) + ": expected a start after point " +
-                       std::to_string(before) + " and before " + std::to_string(n) +
-                       " (an empty stroke?)");
-    }
-  }
+  internal::CheckStrokeStarts(input.stroke_starts, input.points.cols());
   if (!input.points.allFinite()) throw InputError("RepairStroke: the points must be finite");
   RepairedStroke out;
   Work w = JoinStrokes(input, options, &out);
   bool explicitly_closed = input.explicitly_closed;
-  if (input.stroke_starts.empty() == false && w.size() > 1 && w.p.back() == w.p.front()) {
-    w.p.pop_back();  // the last stroke ends exactly where the first began
-    w.src.pop_back();
+  // The last stroke ends exactly where the first began.
+  if (!input.stroke_starts.empty() && w.DropClosingRepeat()) {
     explicitly_closed = true;
     out.closed_at_crossing = true;
   }
