@@ -17,6 +17,9 @@ option(SDDT_WITH_NLOPT "Build the NLopt backends: the epigraph methods and the s
 option(SDDT_WITH_GUI "Build the interactive sketch window (OpenCV highgui)" ON)
 option(SDDT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SDDT_WERROR "Treat warnings in sddt's own code as errors" OFF)
+option(SDDT_WITH_PYTHON "Build the Python package sddt (pybind11) and its pytest suite" ON)
+set(SDDT_PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH
+    "The interpreter the Python package is built and tested for (Debian's, with its numpy)")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SddtDependencies)
@@ -39,6 +42,7 @@ endif()
 #   sddt::viz       src/viz/     include/viz/sddt/       fit + OpenCV imgcodecs (highgui: GUI)
 #   sddt            src/cli/     the command-line program
 #   sddt-bench      bench/harness/  the experiment harness behind `sddt bench`
+#   sddt._sddt      src/python/  the Python package `sddt` (pybind11), SDDT_WITH_PYTHON
 add_subdirectory(src/core)
 add_subdirectory(geometry)
 add_subdirectory(solvers)
@@ -51,6 +55,9 @@ add_library(sddt::sddt ALIAS sddt)
 target_link_libraries(sddt INTERFACE sddt_core sddt_geometry sddt_fit sddt_viz)
 
 add_subdirectory(bench)  # the harness always (`sddt bench` runs it); the kernels when enabled
+if(SDDT_WITH_PYTHON)
+  add_subdirectory(src/python)  # after bench: the module runs the harness (bench/dask_bench.py)
+endif()
 if(SDDT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "image_read.hpp"
+#include "sddt/input_file.hpp"
 #include "sddt/error.hpp"
 #include "sddt/sketch.hpp"
 
@@ -48,11 +49,12 @@ bool SilhouetteOptions::IsValid(std::string* why) const {
   return true;
 }
 
-Outline ExtractSilhouette(const std::string& image_path, const SilhouetteOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InputError("extract options: " + why);
-  const cv::Mat image =
-      geometry_internal::ReadImageFile(image_path, geometry_internal::ImageChannels::kAsStored);
+namespace {
+
+// The outline of a decoded image: grey, grey + alpha, or colour (BGR(A) as OpenCV decodes files,
+// RGB(A) as numpy arrays hold them). `image_path` names the image in messages.
+Outline OutlineOfImage(const cv::Mat& image, bool rgb, const std::string& image_path,
+                       const SilhouetteOptions& options) {
   Outline outline;
   outline.width = image.cols;
   outline.height = image.rows;
@@ -75,7 +77,9 @@ Outline ExtractSilhouette(const std::string& image_path, const SilhouetteOptions
     } else if (channels == 2) {
       cv::extractChannel(image, values, 0);
     } else {
-      cv::cvtColor(image, values, channels == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+      const int code = rgb ? (channels == 4 ? cv::COLOR_RGBA2GRAY : cv::COLOR_RGB2GRAY)
+                           : (channels == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+      cv::cvtColor(image, values, code);
     }
   }
   outline.mask_source = alpha ? "alpha" : "luminance";
@@ -160,6 +164,47 @@ Outline ExtractSilhouette(const std::string& image_path, const SilhouetteOptions
   outline.points = points;
   outline.area = std::abs(SignedArea(points));
   return outline;
+}
+
+}  // namespace
+
+Outline ExtractSilhouette(const std::string& image_path, const SilhouetteOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("extract options: " + why);
+  const cv::Mat image =
+      geometry_internal::ReadImageFile(image_path, geometry_internal::ImageChannels::kAsStored);
+  return OutlineOfImage(image, /*rgb=*/false, image_path, options);
+}
+
+Outline ExtractSilhouette(const ImageBuffer& image, const SilhouetteOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("extract options: " + why);
+  const std::string& name = image.name;
+  if (image.data == nullptr) throw InputError(name + ": no pixel data");
+  if (image.width < 1 || image.height < 1) {
+    throw InputError(name + ": the image is " + std::to_string(image.width) + " x " +
+                     std::to_string(image.height) + " pixels; expected at least 1 x 1");
+  }
+  if (image.channels < 1 || image.channels > 4) {
+    throw InputError(name + ": " + std::to_string(image.channels) +
+                     " channels; expected 1 (grey), 2 (grey, alpha), 3 (RGB) or 4 (RGBA)");
+  }
+  if (static_cast<std::uint64_t>(image.width) * static_cast<std::uint64_t>(image.height) >
+      kMaxImagePixels) {
+    throw InputError(name + ": " + std::to_string(image.width) + " x " +
+                     std::to_string(image.height) + " pixels is over the limit of " +
+                     std::to_string(kMaxImagePixels) + " pixels");
+  }
+  const std::ptrdiff_t row_bytes = static_cast<std::ptrdiff_t>(image.width) * image.channels;
+  const std::ptrdiff_t stride = image.row_stride == 0 ? row_bytes : image.row_stride;
+  if (stride < row_bytes) {
+    throw InputError(name + ": a row stride of " + std::to_string(stride) +
+                     " bytes is shorter than a row (" + std::to_string(row_bytes) + " bytes)");
+  }
+  // A header over the caller's bytes: OpenCV reads them, nothing is copied or written.
+  const cv::Mat view(image.height, image.width, CV_8UC(image.channels),
+                     const_cast<std::uint8_t*>(image.data), static_cast<std::size_t>(stride));
+  return OutlineOfImage(view, /*rgb=*/true, name, options);
 }
 
 std::string OutlineToCsv(const Outline& outline) {

@@ -8,6 +8,7 @@ packages=(
   libopencv-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   librsvg2-bin xvfb xdotool
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib python3-distributed
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -21,7 +21,26 @@ set_tests_properties(sketch_window PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 # find_package(sddt) from an installed tree, in a project of its own (a sanitized library would
 # need the sanitizer runtime in the consumer too, so that build skips it).
 if(NOT SDDT_SANITIZE)
+  set(installed_python "")
+  if(SDDT_WITH_PYTHON)
+    set(installed_python ${SDDT_PYTHON_EXECUTABLE})
+  endif()
   add_test(NAME install_consumer
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.sh ${PROJECT_BINARY_DIR})
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.sh ${PROJECT_BINARY_DIR}
+                   ${installed_python})
   set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
+endif()
+
+# The Python package (src/python) with pytest, on the interpreter it is built for, from the build
+# tree. Not in the sanitized build: a sanitized module needs the sanitizer runtime preloaded into
+# the interpreter, which then reports the interpreter's own allocations.
+if(SDDT_WITH_PYTHON AND NOT SDDT_SANITIZE)
+  set(python_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "SDDT_CLI=$<TARGET_FILE:sddt_cli>"
+                 "SDDT_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "PYTHONDONTWRITEBYTECODE=1")
+  foreach(suite sddt dask_bench)
+    add_test(NAME python_${suite}
+             COMMAND ${SDDT_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${suite}.py)
+    set_tests_properties(python_${suite} PROPERTIES ENVIRONMENT "${python_env}" TIMEOUT 900)
+  endforeach()
 endif()

@@ -88,7 +88,9 @@ cli::Command SetupBench(CLI::App& app) {
   auto o = std::make_shared<BenchOptions>();
   CLI::App* sub = app.add_subcommand(
       "bench", "Fit and evaluate every (shape, solver, seed) of a silhouette dataset");
-  sub->add_option("DATASET_DIR", o->dataset, "Directory with manifest.csv and <name>.csv outlines")
+  sub->add_option("DATASET_DIR", o->dataset,
+                  "Directory with manifest.csv and <name>.csv outlines, or a plain folder of "
+                  "outline files (*.csv, *.json; shapes named by the file names)")
       ->required();
   sub->add_option("--solvers", o->solvers, "Comma-separated Fit solvers (see sddt fit --help)")
       ->delimiter(',');

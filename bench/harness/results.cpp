@@ -69,6 +69,20 @@ const std::vector<std::string>& ResultColumns() {
   return names;
 }
 
+std::vector<std::string> RowFields(const ResultRow& row) {
+  std::vector<std::string> fields;
+  for (const Column& c : kColumns) fields.push_back(row.*c.second);
+  return fields;
+}
+
+ResultRow RowFromFields(std::vector<std::string> fields) {
+  if (fields.size() != kColumns.size()) {
+    throw InputError("a results row has " + std::to_string(fields.size()) + " fields; expected " +
+                     std::to_string(kColumns.size()));
+  }
+  return FromFields(std::move(fields));
+}
+
 std::string Number(double v) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.6g", v);

@@ -39,6 +39,10 @@ struct ResultRow {
 // The header, in column order.
 const std::vector<std::string>& ResultColumns();
 
+// A row's cells in column order, and back (sddt::InputError for another field count).
+std::vector<std::string> RowFields(const ResultRow& row);
+ResultRow RowFromFields(std::vector<std::string> fields);
+
 // A number as written in the table and the summary: 6 significant digits.
 std::string Number(double v);
 

@@ -1,14 +1,7 @@
 #pragma once
-// What the fit, eval and plot commands accept as a sketch: a sketch file (CSV or JSON points), a
-// scene JSON (camera + plane + pixels, projected onto its surface first) or a silhouette image
-// (outlined first).
-#include <string>
-#include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
-
-#include "sddt/projector.hpp"
+// The sketch input of the fit, validate, eval and plot commands: LoadSketchInput
+// (sddt/sketch_input.hpp) and the stroke repair's options.
+#include "sddt/sketch_input.hpp"
 #include "sddt/stroke_repair.hpp"
 
 namespace CLI {
@@ -16,16 +9,6 @@ class App;
 }
 
 namespace sddt::cli {
-
-struct SketchInput {
-  Eigen::Matrix2Xd points;                                 // sketch units
-  Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();  // surface frame (scenes)
-  std::string kind;                                        // "sketch", "scene" or "image"
-  std::vector<std::string> notes;
-  std::vector<int> stroke_starts;  // a sketch in several strokes (Sketch::stroke_starts)
-};
-
-SketchInput LoadSketchInput(const std::string& path, DepthMode depth = DepthMode::kPlane);
 
 // --no-repair and the repair thresholds (--repair-loop-span, --repair-loop-area, --repair-spike,
 // --repair-hesitation, --repair-closing, --repair-stroke-gap), shared by validate and fit so they

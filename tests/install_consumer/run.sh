@@ -6,6 +6,7 @@
 # or OpenCV: a controller links sddt::core without them.
 set -euo pipefail
 build_dir=$1
+python=${2:-}  # with the Python package: the interpreter it is built for
 source_dir=$(cd "$(dirname "$0")" && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -15,6 +16,19 @@ cmake --build "$work/build" > "$work/build.log"
 export LD_LIBRARY_PATH="$work/prefix/lib:${LD_LIBRARY_PATH:-}"
 "$work/build/consumer"
 "$work/build/consumer_core"
+
+# The Python package imports from the installed prefix, without LD_LIBRARY_PATH: the module finds
+# the libraries through its relative RPATH.
+if [[ -n "$python" ]]; then
+  package=$(find "$work/prefix" -type d -path '*-packages/sddt' | head -1)
+  [[ -n "$package" ]] || { echo "FAIL: the Python package was not installed"; exit 1; }
+  env -u LD_LIBRARY_PATH PYTHONPATH="$(dirname "$package")" "$python" -c "
+import numpy, sddt
+assert sddt.__file__.startswith('$work/prefix'), sddt.__file__
+v = sddt.Policy(sddt.Model.identity(1.0)).velocity(numpy.array([[2.0, 1.0, 0.0]]))
+assert numpy.allclose(v, [[-6.0, -1.0, 2.0]]), v
+print('installed Python package ok:', sddt.__file__)"
+fi
 
 # Exported link interfaces: only sddt:: targets and Eigen3::Eigen (found by sddtConfig.cmake).
 interfaces=$(awk '/set_target_properties\(/ { name = $0; sub(/.*set_target_properties\(/, "", name); sub(/ .*/, "", name) }

@@ -11,6 +11,8 @@
 // removes specks and one-pixel spurs), both with an elliptic element of diameter 2 r + 1, in that
 // order. cv::findContours (RETR_CCOMP) gives the outer boundaries and their holes; the largest
 // outer boundary by area is the outline, its holes are ignored and counted.
+#include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -50,6 +52,20 @@ struct Outline {
 // shape fills the whole image (a hint suggests invert), or several comparable shapes are found
 // (their areas are listed).
 Outline ExtractSilhouette(const std::string& image_path, const SilhouetteOptions& options = {});
+
+// An 8-bit image in memory, rows top to bottom, the channels of a pixel interleaved: 1 (grey),
+// 2 (grey, alpha), 3 (R, G, B) or 4 (R, G, B, A), the layout of a numpy uint8 array from imageio,
+// PIL or matplotlib (note: RGB, where OpenCV's own decoders give BGR).
+struct ImageBuffer {
+  const std::uint8_t* data = nullptr;
+  int width = 0, height = 0, channels = 1;
+  std::ptrdiff_t row_stride = 0;  // bytes from one row to the next; 0: width * channels
+  std::string name = "image";     // names the image in messages
+};
+
+// The same extraction on pixels in memory (read, never written). Throws InputError naming
+// image.name for a size or channel count out of range, or for the reasons above.
+Outline ExtractSilhouette(const ImageBuffer& image, const SilhouetteOptions& options = {});
 
 // The outline as a sketch CSV ("x,y" then one row per point).
 std::string OutlineToCsv(const Outline& outline);
