@@ -111,6 +111,48 @@ TEST(InnKernels, AgreeWithTheReference) {
   EXPECT_GT(checked, 0);
 }
 
+// The forward-mode tangent pass against the reference's per-point Jacobians (J dy), on every
+// kernel, and the reference's own product against central differences of F.
+TEST(InnKernels, JacobianVectorProductsAgreeWithTheJacobians) {
+  int checked = 0;
+  for (const InnArchitecture& arch : Architectures()) {
+    CouplingInn reference(arch, 3);
+    reference.Initialise(5, arch.fourier_frequencies >= 6 ? 0.03 : 0.1);
+    reference.set_kernels(InnKernels::kReference);
+    for (int n : {1, 5, 256, 300, 700}) {
+      SCOPED_TRACE(arch.Describe() + ", " + std::to_string(n) + " points");
+      const Eigen::Matrix2Xd y = RandomPoints(n, 1.8, static_cast<unsigned>(n + 7));
+      const Eigen::Matrix2Xd dy = RandomPoints(n, 1.0, static_cast<unsigned>(n + 8));
+      Jacobians2 J;
+      reference.Forward(y, &J);
+      Eigen::Matrix2Xd expected(2, n);
+      for (int k = 0; k < n; ++k)
+        expected.col(k) = Eigen::Map<const Eigen::Matrix2d>(J.col(k).data()) * dy.col(k);
+      EXPECT_LT(Difference(reference.JacobianVectorProduct(y, dy), expected), 1e-13);
+      // Central differences: this random net is strongly bent (|J| up to ~100, the error falls
+      // as h^2 down to h ~ 1e-7), so a small step.
+      const double h = 1e-7;
+      const Eigen::Matrix2Xd fd =
+          (reference.Forward(y + h * dy) - reference.Forward(y - h * dy)) / (2 * h);
+      EXPECT_LT(Difference(fd, expected), 1e-6);
+      for (InnKernels kernels : SupportedKernels()) {
+        SCOPED_TRACE(ToString(kernels));
+        CouplingInn fast = reference;
+        fast.set_kernels(kernels);
+        for (int threads : {1, 3}) {
+          fast.set_threads(threads);
+          EXPECT_LT(Difference(fast.JacobianVectorProduct(y, dy), expected), 1e-11);
+        }
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 0);
+  CouplingInn inn;
+  EXPECT_THROW(inn.JacobianVectorProduct(Eigen::Matrix2Xd::Zero(2, 3), Eigen::Matrix2Xd::Zero(2, 2)),
+               InputError);
+}
+
 TEST(InnKernels, RepeatableAndTapesReusable) {
   const InnArchitecture arch = Arch(8, 16, 1, 6, Activation::kTanh);
   CouplingInn inn(arch, 1);

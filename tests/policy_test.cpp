@@ -139,7 +139,9 @@ TEST(Policy, BatchedVelocityMatchesSinglePoint) {
   ASSERT_EQ(v.cols(), p.cols());
   for (int k = 0; k < p.cols(); ++k) {
     const Eigen::Vector3d single = policy.Velocity(p.col(k), ws);
-    EXPECT_LT((v.col(k) - single).norm(), 1e-11 * (1 + single.norm())) << k;
+    // The batched path runs the fast kernels (an inverse, then a forward pass carrying the base
+    // velocity as its tangent), which agree with the single-point reference to rounding.
+    EXPECT_LT((v.col(k) - single).norm(), 1e-10 * (1 + single.norm())) << k;
   }
 }
 

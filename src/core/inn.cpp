@@ -570,6 +570,40 @@ void CouplingInn::InverseFast(Eigen::Matrix2Xd& v) const {
   });
 }
 
+void CouplingInn::TangentFast(Eigen::Matrix2Xd& v, Eigen::Matrix2Xd& dv) const {
+  const inn_kernels::Table& table = *ActiveTable(architecture_, kernels_);
+  const inn_kernels::Net net = KernelNet();
+  const Eigen::Index m = v.cols();
+  const Eigen::Index chunks = (m + inn_kernels::kChunk - 1) / inn_kernels::kChunk;
+  std::vector<KernelScratch> scratch;
+  for (int w = 0; w < Workers(threads_, chunks); ++w) scratch.emplace_back(table.scratch_doubles(net));
+  ForEachChunk(threads_, chunks, [&](Eigen::Index c, int worker) {
+    const Eigen::Index first = c * inn_kernels::kChunk;
+    table.tangent(net, v.data() + 2 * first, dv.data() + 2 * first, ChunkCount(first, m),
+                  scratch[static_cast<std::size_t>(worker)].data());
+  });
+}
+
+Eigen::Matrix2Xd CouplingInn::JacobianVectorProduct(
+    const Eigen::Ref<const Eigen::Matrix2Xd>& y, const Eigen::Ref<const Eigen::Matrix2Xd>& dy) const {
+  if (y.cols() != dy.cols()) {
+    throw InputError("JacobianVectorProduct: " + std::to_string(y.cols()) + " points but " +
+                     std::to_string(dy.cols()) + " tangents");
+  }
+  if (ActiveTable(architecture_, kernels_)) {
+    Eigen::Matrix2Xd v = y, dv = dy;
+    TangentFast(v, dv);
+    return dv;
+  }
+  // The reference: the per-point Jacobians, then the products.
+  Jacobians2 J;
+  Forward(y, &J);
+  Eigen::Matrix2Xd out(2, y.cols());
+  for (Eigen::Index k = 0; k < y.cols(); ++k)
+    out.col(k) = Eigen::Map<const Eigen::Matrix2d>(J.col(k).data()) * dy.col(k);
+  return out;
+}
+
 void CouplingInn::BackwardFast(const InnTape& tape, Eigen::Matrix2Xd& G,
                                Eigen::VectorXd* grad_theta, Eigen::MatrixXd* per_point) const {
   const inn_kernels::Table& table = TapeTable(architecture_, kernels_);

@@ -154,8 +154,8 @@ inline vd ActivationDerivative(bool silu, vd z, vd a) {
 int MaxInt(int a, int b) { return a > b ? a : b; }
 
 // Scratch of one call, in vectors: the chunk's two coordinate rows, a tile's subnet (features,
-// pre-activations and activations of every hidden layer, two cotangent rows) and one subnet's
-// lane-wise gradient accumulators.
+// pre-activations and activations of every hidden layer, two cotangent rows), the tangent pass's
+// two tangent rows and one subnet's lane-wise gradient accumulators.
 struct Scratch {
   vd* row0;
   vd* row1;
@@ -164,6 +164,8 @@ struct Scratch {
   vd* post;
   vd* delta;
   vd* delta_prev;
+  vd* tangent0;  // the tangent pass's two tangent rows
+  vd* tangent1;
   vd* grad;
 
   Scratch(const Net& net, double* memory) {
@@ -183,6 +185,10 @@ struct Scratch {
     p += rows * kVectors;
     delta_prev = p;
     p += rows * kVectors;
+    tangent0 = p;
+    p += kChunk / kLanes;
+    tangent1 = p;
+    p += kChunk / kLanes;
     grad = p;
   }
   static std::size_t Doubles(const Net& net) {
@@ -190,7 +196,7 @@ struct Scratch {
     const std::size_t vectors =
         2 * kChunk / kLanes + static_cast<std::size_t>(net.features()) * kVectors +
         2 * static_cast<std::size_t>(net.depth) * net.width * kVectors + 2 * rows * kVectors +
-        static_cast<std::size_t>(net.per_subnet);
+        2 * kChunk / kLanes + static_cast<std::size_t>(net.per_subnet);
     return vectors * kLanes;
   }
 };
@@ -262,12 +268,97 @@ __attribute__((noinline)) void Subnet(const Net& net, const double* base, const 
   }
 }
 
+// What the tangent pass needs of a subnet for one tile: s, exp(s), t and their derivatives with
+// respect to the conditioning value u.
+struct TileTangent {
+  vd exp_s[kVectors], t[kVectors], ds[kVectors], dt[kVectors];
+};
+
+// Subnet `base` on u with forward-mode derivatives d/du carried through the features and every
+// layer (one extra multiply-add per weight): the Jacobian-vector product needs s'(u) and t'(u).
+// Uses the scratch's features, pre and post for values and delta, delta_prev for derivatives.
+__attribute__((noinline)) void SubnetTangent(const Net& net, const double* base, const vd* u,
+                                             Scratch& w, TileTangent& out) {
+  const int K = net.frequencies, W = net.width, F = net.features();
+  vd* d_in = w.delta;
+  vd* d_out = w.delta_prev;
+  for (int v = 0; v < kVectors; ++v) {
+    const vd th = TanhAccurate(u[v] * (1.0 / kInputSaturation));
+    const vd x = kInputSaturation * th;
+    const vd dx = 1.0 - th * th;  // d/du of 3 tanh(u / 3)
+    w.features[v] = x;
+    d_in[v] = dx;
+    if (K == 0) continue;
+    vd s1, c1;
+    SinCos(kPi * x, &s1, &c1);
+    vd sk = s1, ck = c1;
+    for (int k = 1; k <= K; ++k) {
+      const vd scale = (kPi * k) * dx;
+      w.features[(2 * k - 1) * kVectors + v] = sk;
+      w.features[(2 * k) * kVectors + v] = ck;
+      d_in[(2 * k - 1) * kVectors + v] = scale * ck;
+      d_in[(2 * k) * kVectors + v] = -scale * sk;
+      const vd next = sk * c1 + ck * s1;
+      ck = ck * c1 - sk * s1;
+      sk = next;
+    }
+  }
+  const vd* in = w.features;
+  int in_rows = F;
+  for (int l = 0; l < net.depth; ++l) {
+    const double* Wl = base + net.weight_offset[l];
+    const double* bl = base + net.bias_offset[l];
+    vd* post = w.post + l * W * kVectors;
+    for (int h = 0; h < W; ++h) {
+      vd acc[kVectors], dacc[kVectors];
+      for (int v = 0; v < kVectors; ++v) {
+        acc[v] = Splat(bl[h]);
+        dacc[v] = Splat(0.0);
+      }
+      for (int f = 0; f < in_rows; ++f) {
+        const double c = Wl[h + W * f];
+        for (int v = 0; v < kVectors; ++v) {
+          acc[v] += c * in[f * kVectors + v];
+          dacc[v] += c * d_in[f * kVectors + v];
+        }
+      }
+      for (int v = 0; v < kVectors; ++v) {
+        const vd a = Activate(net.silu, acc[v]);
+        post[h * kVectors + v] = a;
+        d_out[h * kVectors + v] = ActivationDerivative(net.silu, acc[v], a) * dacc[v];
+      }
+    }
+    in = post;
+    in_rows = W;
+    vd* swap = d_in;
+    d_in = d_out;
+    d_out = swap;
+  }
+  const double* Wo = base + net.weight_offset[net.depth];
+  const double* bo = base + net.bias_offset[net.depth];
+  const double inv_clamp = 1.0 / net.clamp;
+  for (int v = 0; v < kVectors; ++v) {
+    vd raw = Splat(bo[0]), t = Splat(bo[1]), d_raw = Splat(0.0), d_t = Splat(0.0);
+    for (int h = 0; h < in_rows; ++h) {
+      raw += Wo[2 * h] * in[h * kVectors + v];
+      t += Wo[2 * h + 1] * in[h * kVectors + v];
+      d_raw += Wo[2 * h] * d_in[h * kVectors + v];
+      d_t += Wo[2 * h + 1] * d_in[h * kVectors + v];
+    }
+    const vd th = TanhAccurate(raw * inv_clamp);
+    out.exp_s[v] = Exp(net.clamp * th);
+    out.t[v] = t;
+    out.ds[v] = (1.0 - th * th) * d_raw;  // s = clamp tanh(raw / clamp)
+    out.dt[v] = d_t;
+  }
+}
+
 int Tiles(int count) { return (count + kTile - 1) / kTile; }
 
-// Deinterleaves v (2 x count) into the scratch rows, zero-padded to whole tiles.
-void SplitRows(const double* v, int count, Scratch& w) {
-  double* r0 = reinterpret_cast<double*>(w.row0);
-  double* r1 = reinterpret_cast<double*>(w.row1);
+// Deinterleaves v (2 x count) into two rows, zero-padded to whole tiles.
+void SplitRows(const double* v, int count, vd* row0, vd* row1) {
+  double* r0 = reinterpret_cast<double*>(row0);
+  double* r1 = reinterpret_cast<double*>(row1);
   const int padded = Tiles(count) * kTile;
   for (int k = 0; k < count; ++k) {
     r0[k] = v[2 * k];
@@ -275,25 +366,30 @@ void SplitRows(const double* v, int count, Scratch& w) {
   }
   for (int k = count; k < padded; ++k) r0[k] = r1[k] = 0.0;
 }
+void SplitRows(const double* v, int count, Scratch& w) { SplitRows(v, count, w.row0, w.row1); }
 
-void JoinRows(const Scratch& w, int count, double* v) {
-  const double* r0 = reinterpret_cast<const double*>(w.row0);
-  const double* r1 = reinterpret_cast<const double*>(w.row1);
+void JoinRows(const vd* row0, const vd* row1, int count, double* v) {
+  const double* r0 = reinterpret_cast<const double*>(row0);
+  const double* r1 = reinterpret_cast<const double*>(row1);
   for (int k = 0; k < count; ++k) {
     v[2 * k] = r0[k];
     v[2 * k + 1] = r1[k];
   }
 }
+void JoinRows(const Scratch& w, int count, double* v) { JoinRows(w.row0, w.row1, count, v); }
 
 // (r0, r1) <- R (r0, r1), or R^T when transpose; R column-major.
-void Rotate(const double* R, bool transpose, int count, Scratch& w) {
+void Rotate(const double* R, bool transpose, int count, vd* row0, vd* row1) {
   const double a = R[0], b = transpose ? R[1] : R[2], c = transpose ? R[2] : R[1], d = R[3];
   const int vectors = Tiles(count) * kVectors;
   for (int k = 0; k < vectors; ++k) {
-    const vd x = w.row0[k], y = w.row1[k];
-    w.row0[k] = a * x + b * y;
-    w.row1[k] = c * x + d * y;
+    const vd x = row0[k], y = row1[k];
+    row0[k] = a * x + b * y;
+    row1[k] = c * x + d * y;
   }
+}
+void Rotate(const double* R, bool transpose, int count, Scratch& w) {
+  Rotate(R, transpose, count, w.row0, w.row1);
 }
 
 void ForwardChunk(const Net& net, double* v, int count, double* tape, double* memory) {
@@ -346,6 +442,41 @@ void InverseChunk(const Net& net, double* v, int count, double* memory) {
     }
   }
   JoinRows(w, count, v);
+}
+
+// x = F(y) with the tangent dx = J_F(y) dy, both 2 x count, in place: a coupling
+// x_i <- x_i exp(s(u)) + t(u) carries dx_i <- dx_i exp(s) + (x_i exp(s) s'(u) + t'(u)) du.
+void TangentChunk(const Net& net, double* v, double* dv, int count, double* memory) {
+  Scratch w(net, memory);
+  SplitRows(v, count, w);
+  SplitRows(dv, count, w.tangent0, w.tangent1);
+  const int tiles = Tiles(count);
+  TileTangent out;
+  for (int b = 0; b < net.blocks; ++b) {
+    for (int c = 0; c < 2; ++c) {
+      const int q = 2 * b + c;
+      vd* xi = c == 0 ? w.row0 : w.row1;
+      const vd* uj = c == 0 ? w.row1 : w.row0;
+      vd* dxi = c == 0 ? w.tangent0 : w.tangent1;
+      const vd* duj = c == 0 ? w.tangent1 : w.tangent0;
+      const double* base = net.parameters + q * net.per_subnet;
+      for (int tile = 0; tile < tiles; ++tile) {
+        SubnetTangent(net, base, uj + tile * kVectors, w, out);
+        vd* x = xi + tile * kVectors;
+        vd* dx = dxi + tile * kVectors;
+        const vd* du = duj + tile * kVectors;
+        for (int k = 0; k < kVectors; ++k) {
+          const vd scaled = x[k] * out.exp_s[k];
+          dx[k] = dx[k] * out.exp_s[k] + (scaled * out.ds[k] + out.dt[k]) * du[k];
+          x[k] = scaled + out.t[k];
+        }
+      }
+    }
+    Rotate(net.rotations + 4 * b, false, count, w);
+    Rotate(net.rotations + 4 * b, false, count, w.tangent0, w.tangent1);
+  }
+  JoinRows(w, count, v);
+  JoinRows(w.tangent0, w.tangent1, count, dv);
 }
 
 // Per-point rows of one parameter for one tile: `n` valid points from `row`.
@@ -483,7 +614,7 @@ std::size_t ScratchDoubles(const Net& net) { return Scratch::Doubles(net); }
 
 const Table& GetTable() {
   static const Table table{SDDT_KERNEL_NAME, &ScratchDoubles, &ForwardChunk, &InverseChunk,
-                           &BackwardChunk};
+                           &BackwardChunk, &TangentChunk};
   return table;
 }
 

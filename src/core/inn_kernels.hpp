@@ -53,6 +53,8 @@ struct Table {
   // per_point[p * ld + r], rows [row0, row0 + count) written.
   void (*backward)(const Net& net, const double* tape, double* G, int count, double* grad,
                    double* per_point, std::int64_t ld, std::int64_t row0, double* scratch);
+  // v: 2 x count inputs y in, F(y) out; dv: 2 x count tangents dy in, J_F(y) dy out.
+  void (*tangent)(const Net& net, double* v, double* dv, int count, double* scratch);
 };
 
 namespace baseline {

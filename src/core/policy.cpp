@@ -77,15 +77,15 @@ Eigen::Matrix3Xd Policy::Velocity(const Eigen::Ref<const Eigen::Matrix3Xd>& p_S)
   Eigen::Matrix2Xd u(2, m);
   u.row(0) = (p_S.row(0).array() - n.centre.x()) / n.scale;
   u.row(1) = (p_S.row(2).array() - n.centre.y()) / n.scale;
-  Jacobians2 J_x_y;
-  const Eigen::Matrix2Xd y = inn_.Inverse(u, &J_x_y);
+  // f = J_F(y) g(y) at y = F^-1(u): one inverse pass, then one forward pass carrying the base
+  // velocity as its tangent (no per-point Jacobian is formed).
+  const Eigen::Matrix2Xd y = inn_.Inverse(u);
+  Eigen::Matrix2Xd g(2, m);
+  for (Eigen::Index k = 0; k < m; ++k) g.col(k) = base_.PlanarVelocity(y.col(k));
+  const Eigen::Matrix2Xd planar = n.scale * inn_.JacobianVectorProduct(y, g);
   Eigen::Matrix3Xd v(3, m);
-  for (Eigen::Index k = 0; k < m; ++k) {
-    const Eigen::Map<const Eigen::Matrix2d> J(J_x_y.col(k).data());
-    const Eigen::Vector2d planar = n.scale * (J * base_.PlanarVelocity(y.col(k)));
-    v(0, k) = planar.x();
-    v(2, k) = planar.y();
-  }
+  v.row(0) = planar.row(0);
+  v.row(2) = planar.row(1);
   // The scale cancels in the normal direction: y' = -alpha y in any units.
   v.row(1) = -base_.params().alpha * p_S.row(1);
   for (Eigen::Index k = 0; k < m; ++k) {

@@ -2,7 +2,6 @@
 // GIL released.
 #include <algorithm>
 #include <memory>
-#include <thread>
 
 #include <pybind11/stl.h>
 
@@ -133,32 +132,12 @@ py::array_t<double> Velocity(const PyPolicy& self, const py::object& points,
                              const std::string& frame) {
   const bool world = WorldFrame(frame);
   const Eigen::Matrix3Xd p = PointsArgument(points, "points", 3, 0);
-  Eigen::Matrix3Xd v(3, p.cols());
+  Eigen::Matrix3Xd v;
   {
     py::gil_scoped_release release;
     const Model& model = self.policy->model();
-    const Eigen::Matrix3Xd p_S = ToSurface(model, p, world);
-    // The policy is immutable: get_threads() threads take a contiguous share of the points each
-    // (one batched pass per share), and the first error (naming its point) is raised.
-    const Eigen::Index count = p.cols();
-    const int threads = static_cast<int>(
-        std::clamp<Eigen::Index>(count / 4096, 1, std::max(1, DefaultInnThreads())));
-    std::vector<std::string> errors(static_cast<std::size_t>(threads));
-    auto work = [&](int w) {
-      const Eigen::Index first = count * w / threads, last = count * (w + 1) / threads;
-      try {
-        v.middleCols(first, last - first) =
-            self.policy->Velocity(p_S.middleCols(first, last - first));
-      } catch (const std::exception& e) {
-        errors[static_cast<std::size_t>(w)] = e.what();
-      }
-    };
-    std::vector<std::thread> pool;
-    for (int w = 1; w < threads; ++w) pool.emplace_back(work, w);
-    work(0);
-    for (std::thread& t : pool) t.join();
-    for (const std::string& error : errors)
-      if (!error.empty()) throw Error(error);
+    // The network's batched passes run on the policy's threads (get_threads() when it was made).
+    v = self.policy->Velocity(ToSurface(model, p, world));
     if (world) v = model.X_WS.linear() * v;
   }
   return RowsArray(v);

@@ -163,6 +163,12 @@ class CouplingInn {
   Eigen::Matrix2Xd Inverse(const Eigen::Ref<const Eigen::Matrix2Xd>& x,
                            Jacobians2* J_x_y_at_y = nullptr) const;
 
+  // J_F(y_k) dy_k for every column (a Jacobian-vector product, forward mode): the per-point
+  // directional derivative without forming the Jacobians. What the batched policy needs
+  // (J_F g along the base field). Throws sddt::InputError for sizes that differ.
+  Eigen::Matrix2Xd JacobianVectorProduct(const Eigen::Ref<const Eigen::Matrix2Xd>& y,
+                                         const Eigen::Ref<const Eigen::Matrix2Xd>& dy) const;
+
   // Reverse pass with cotangents g (2 x M) on the outputs of the taped forward pass. Each output
   // is optional:
   //   grad_theta (P):     sum_k g_k^T dx_k/dtheta
@@ -207,6 +213,7 @@ class CouplingInn {
   inn_kernels::Net KernelNet() const;
   void ForwardFast(Eigen::Matrix2Xd& v, InnTape* tape) const;
   void InverseFast(Eigen::Matrix2Xd& v) const;
+  void TangentFast(Eigen::Matrix2Xd& v, Eigen::Matrix2Xd& dv) const;
   void BackwardFast(const InnTape& tape, Eigen::Matrix2Xd& G, Eigen::VectorXd* grad_theta,
                     Eigen::MatrixXd* per_point) const;
   // Subnet q on the conditioning values u: fills rec (features, layers, s, exp_s), the shift t and,
