@@ -67,6 +67,39 @@ class BenchCli : public testing::CliTest {
   std::string Data() const { return "'" + Path("data") + "'"; }
 };
 
+// Without a manifest, every outline file of the folder is a shape named by its file name (CSV
+// and JSON, in file-name order; other files ignored), and the refusals name the folder.
+TEST_F(BenchCli, APlainFolderOfOutlinesNeedsNoManifest) {
+  fs::remove(dir_ / "data" / "manifest.csv");
+  {
+    std::ofstream json(dir_ / "data" / "ring.json");
+    json << "{\"points\": [";
+    const Eigen::Matrix2Xd ring = testing::Ellipse(40.0, 40.0, 90, 0.0, {0.0, 0.0});
+    for (Eigen::Index k = 0; k < ring.cols(); ++k)
+      json << (k ? ", " : "") << "[" << ring(0, k) << ", " << ring(1, k) << "]";
+    json << "]}\n";
+    std::ofstream notes(dir_ / "data" / "README.txt");
+    notes << "not an outline\n";
+  }
+  Result r = Run("bench " + Data() + " --solvers lbfgs-smooth --max-time 2 --jobs 2 -q -o '" +
+                 Path("r.csv") + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto lines = Lines(Path("r.csv"));
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_EQ(lines[1].rfind("blob,lbfgs-smooth,0,", 0), 0u) << lines[1];
+  EXPECT_EQ(lines[2].rfind("egg,lbfgs-smooth,0,", 0), 0u) << lines[2];
+  EXPECT_EQ(lines[3].rfind("ring,lbfgs-smooth,0,", 0), 0u) << lines[3];
+  r = Run("bench " + Data() + " --solvers lbfgs-smooth --shapes unicorn -o '" + Path("z.csv") + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("'unicorn' is not in"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no manifest"), std::string::npos) << r.err;
+  fs::create_directories(dir_ / "empty");
+  r = Run("bench '" + Path("empty") + "' --solvers lbfgs-smooth -o '" + Path("z.csv") + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("no manifest.csv and no outline files"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(Path("z.csv")));
+}
+
 TEST_F(BenchCli, WritesTheCsvWithTheExactHeaderAndASummary) {
   const Result r = Run("bench " + Data() + " --solvers lbfgs-smooth --max-time 2 --jobs 2 -o '" +
                        Path("r.csv") + "'");
