@@ -1,5 +1,6 @@
 // Kernels of the learned policy for two or three architecture sizes: one f(x) query (the 1 kHz
-// control loop; target <= 2 us for the fit's default architecture), a batch of 1e5 queries, F and
+// control loop; target <= 2 us for the fit's default architecture), a batch of 1e5 queries (and
+// the same through per-point Jacobians, as before the tangent kernel), F and
 // F^-1 batches, one fit evaluation (taped forward and reverse pass of 1 000 points), the reverse
 // pass alone, and the per-point parameter Jacobian for 400 points. The INN benchmarks take a
 // second argument: 0 the reference implementation, 1 the fast kernels, measured in the same run.
@@ -88,7 +89,28 @@ void BM_PolicyVelocityBatch(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * points.cols());
   Label(state, policy.model().architecture);
 }
-BENCHMARK(BM_PolicyVelocityBatch)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PolicyVelocityBatch)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
+
+// The same batch as the policy computed it before its tangent pass: the reference inverse with
+// per-point Jacobians, then J_F g per point. Beside BM_PolicyVelocityBatch in the same run.
+void BM_PolicyVelocityBatchViaJacobians(benchmark::State& state) {
+  const sddt::Policy policy(RandomModel(static_cast<int>(state.range(0))));
+  const Eigen::Matrix3Xd points = Points3(100000);
+  const Eigen::Matrix2Xd u = Points2(100000);  // the model's normalisation is the identity
+  for (auto _ : state) {
+    sddt::Jacobians2 J;
+    const Eigen::Matrix2Xd y = policy.inn().Inverse(u, &J);
+    Eigen::Matrix2Xd v(2, y.cols());
+    for (Eigen::Index k = 0; k < y.cols(); ++k) {
+      v.col(k) = Eigen::Map<const Eigen::Matrix2d>(J.col(k).data()) *
+                 policy.base().PlanarVelocity(y.col(k));
+    }
+    benchmark::DoNotOptimize(v.data());
+  }
+  state.SetItemsProcessed(state.iterations() * points.cols());
+  Label(state, policy.model().architecture);
+}
+BENCHMARK(BM_PolicyVelocityBatchViaJacobians)->DenseRange(3, 4)->Unit(benchmark::kMillisecond);
 
 // Second argument of the INN benchmarks: 0 the reference implementation (the kernels before the
 // fast ones), 1 the fast kernels this CPU runs (kAuto), so one run measures both side by side.

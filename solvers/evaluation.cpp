@@ -9,6 +9,8 @@
 #include <limits>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "sddt/base_system.hpp"
 #include "sddt/error.hpp"
 #include "sddt/inn.hpp"
@@ -252,6 +254,31 @@ Verdict JudgeCycle(const CycleEvaluation& e, const VerdictOptions& options) {
   }
   v.verdict = v.reasons.empty() ? FitVerdict::kGood : FitVerdict::kPoor;
   return v;
+}
+
+}  // namespace sddt
+
+namespace sddt {
+
+std::string EvaluationJson(const CycleEvaluation& e, const Verdict& verdict,
+                           bool sketch_admissible) {
+  nlohmann::json j;
+  j["hausdorff"] = e.hausdorff;
+  j["hausdorff_normalised"] = e.hausdorff_normalised;
+  j["sketch_to_cycle"] = e.sketch_to_cycle;
+  j["cycle_to_sketch"] = e.cycle_to_sketch;
+  j["witness_sketch"] = {e.witness_sketch.x(), e.witness_sketch.y()};
+  j["witness_cycle"] = {e.witness_cycle.x(), e.witness_cycle.y()};
+  j["bbox_diagonal"] = e.bbox_diagonal;
+  j["cycle_samples"] = e.cycle_samples;
+  j["sketch_admissible"] = sketch_admissible;
+  j["cycle_length"] = e.cycle_length;
+  j["sketch_length"] = e.sketch_length;
+  j["length_ratio"] = e.length_ratio;
+  j["max_condition"] = e.max_condition;
+  j["verdict"] = ToString(verdict.verdict);
+  j["verdict_reasons"] = verdict.reasons;
+  return j.dump();
 }
 
 }  // namespace sddt

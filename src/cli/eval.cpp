@@ -42,23 +42,9 @@ Command SetupEval(CLI::App& app) {
             const CycleEvaluation e = EvaluateCycle(model, sketch);
             const Verdict verdict = JudgeCycle(e, o->verdict);
             if (o->json) {
-              nlohmann::json j;
-              j["hausdorff"] = e.hausdorff;
-              j["hausdorff_normalised"] = e.hausdorff_normalised;
-              j["sketch_to_cycle"] = e.sketch_to_cycle;
-              j["cycle_to_sketch"] = e.cycle_to_sketch;
-              j["witness_sketch"] = {e.witness_sketch.x(), e.witness_sketch.y()};
-              j["witness_cycle"] = {e.witness_cycle.x(), e.witness_cycle.y()};
-              j["bbox_diagonal"] = e.bbox_diagonal;
-              j["cycle_samples"] = e.cycle_samples;
-              j["sketch_admissible"] = report.admissible;
-              j["cycle_length"] = e.cycle_length;
-              j["sketch_length"] = e.sketch_length;
-              j["length_ratio"] = e.length_ratio;
-              j["max_condition"] = e.max_condition;
-              j["verdict"] = ToString(verdict.verdict);
-              j["verdict_reasons"] = verdict.reasons;
-              std::cout << j.dump(2) << "\n";
+              std::cout << nlohmann::json::parse(EvaluationJson(e, verdict, report.admissible))
+                               .dump(2)
+                        << "\n";
             } else {
               std::cout << std::setprecision(6) << "Hausdorff distance  " << e.hausdorff << " ("
                         << e.hausdorff_normalised << " of the bbox diagonal " << e.bbox_diagonal

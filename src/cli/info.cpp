@@ -8,12 +8,11 @@
 #include "command.hpp"
 #include "sddt/floquet.hpp"
 #include "sddt/model.hpp"
+#include "sddt/model_report.hpp"
 #include "sddt/policy.hpp"
 
 namespace sddt::cli {
 namespace {
-
-nlohmann::ordered_json ToJson(const Eigen::Vector3d& v) { return {v[0], v[1], v[2]}; }
 
 std::string Text(const std::string& path, const Model& model, const FloquetReport& floquet) {
   std::ostringstream out;
@@ -42,42 +41,8 @@ std::string Text(const std::string& path, const Model& model, const FloquetRepor
 }
 
 std::string Json(const Model& model, const FloquetReport& floquet) {
-  nlohmann::ordered_json j;
-  const InnArchitecture& a = model.architecture;
-  j["architecture"] = {{"blocks", a.blocks},         {"width", a.width},
-                       {"depth", a.depth},           {"fourier_frequencies", a.fourier_frequencies},
-                       {"clamp", a.clamp},           {"activation", ToString(a.activation)},
-                       {"description", a.Describe()}};
-  j["parameter_count"] = model.parameters.size();
-  const BaseSystemParams& b = model.base;
-  j["base"] = {{"mu", b.mu},
-               {"alpha", b.alpha},
-               {"radius", b.radius},
-               {"centre", {b.centre.x(), b.centre.y()}},
-               {"angular_speed", b.angular_speed},
-               {"direction", b.direction},
-               {"period", b.Period()}};
-  j["normalisation"] = {
-      {"centre", {model.normalisation.centre.x(), model.normalisation.centre.y()}},
-      {"scale", model.normalisation.scale}};
-  nlohmann::ordered_json T = nlohmann::ordered_json::array();
-  const Eigen::Matrix4d& M = model.X_WS.matrix();
-  for (int r = 0; r < 4; ++r) T.push_back({M(r, 0), M(r, 1), M(r, 2), M(r, 3)});
-  j["T_world_surface"] = T;
-  if (!model.provenance_json.empty()) {
-    j["provenance"] = nlohmann::ordered_json::parse(model.provenance_json);
-  }
-  j["floquet"] = {{"period", floquet.period},
-                  {"numerical", ToJson(floquet.numerical)},
-                  {"analytic", ToJson(floquet.analytic)},
-                  {"numerical_exponents", ToJson(floquet.numerical_exponents)},
-                  {"analytic_exponents", ToJson(floquet.analytic_exponents)},
-                  {"max_abs_error", floquet.max_abs_error},
-                  {"max_exponent_error", floquet.max_exponent_error},
-                  {"closure_error", floquet.closure_error},
-                  {"tolerance", floquet.tolerance},
-                  {"exponent_tolerance", floquet.exponent_tolerance},
-                  {"consistent", floquet.consistent}};
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(ModelInfoJson(model));
+  j["floquet"] = nlohmann::ordered_json::parse(FloquetJson(floquet));
   return j.dump(2) + "\n";
 }
 

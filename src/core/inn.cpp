@@ -532,56 +532,59 @@ int ChunkCount(Eigen::Index first, Eigen::Index m) {
   return static_cast<int>(std::min<Eigen::Index>(inn_kernels::kChunk, m - first));
 }
 
+// Runs kernel(chunk, first column, column count, scratch) on every chunk of m points over
+// `threads` threads, with one kernel scratch per worker.
+template <typename Kernel>
+void RunKernelChunks(const inn_kernels::Table& table, const inn_kernels::Net& net, int threads,
+                     Eigen::Index m, const Kernel& kernel) {
+  const Eigen::Index chunks = (m + inn_kernels::kChunk - 1) / inn_kernels::kChunk;
+  std::vector<KernelScratch> scratch;
+  for (int w = 0; w < Workers(threads, chunks); ++w) scratch.emplace_back(table.scratch_doubles(net));
+  ForEachChunk(threads, chunks, [&](Eigen::Index c, int worker) {
+    const Eigen::Index first = c * inn_kernels::kChunk;
+    kernel(c, first, ChunkCount(first, m), scratch[static_cast<std::size_t>(worker)].data());
+  });
+}
+
 }  // namespace
 
 void CouplingInn::ForwardFast(Eigen::Matrix2Xd& v, InnTape* tape) const {
   const inn_kernels::Table& table = *ActiveTable(architecture_, kernels_);
   const inn_kernels::Net net = KernelNet();
   const Eigen::Index m = v.cols();
-  const Eigen::Index chunks = (m + inn_kernels::kChunk - 1) / inn_kernels::kChunk;
   const std::size_t per_chunk = inn_kernels::TapeDoublesPerChunk(net);
   if (tape) {
     tape->chunks.clear();
-    tape->states.resize(static_cast<std::size_t>(chunks) * per_chunk);
+    tape->states.resize(static_cast<std::size_t>((m + inn_kernels::kChunk - 1) / inn_kernels::kChunk) *
+                        per_chunk);
     tape->num_points = static_cast<int>(m);
     tape->fast = true;
   }
-  std::vector<KernelScratch> scratch;
-  for (int w = 0; w < Workers(threads_, chunks); ++w) scratch.emplace_back(table.scratch_doubles(net));
-  ForEachChunk(threads_, chunks, [&](Eigen::Index c, int worker) {
-    const Eigen::Index first = c * inn_kernels::kChunk;
-    table.forward(net, v.data() + 2 * first, ChunkCount(first, m),
-                  tape ? tape->states.data() + static_cast<std::size_t>(c) * per_chunk : nullptr,
-                  scratch[static_cast<std::size_t>(worker)].data());
-  });
+  RunKernelChunks(table, net, threads_, m,
+                  [&](Eigen::Index c, Eigen::Index first, int count, double* scratch) {
+                    table.forward(net, v.data() + 2 * first, count,
+                                  tape ? tape->states.data() + static_cast<std::size_t>(c) * per_chunk
+                                       : nullptr,
+                                  scratch);
+                  });
 }
 
 void CouplingInn::InverseFast(Eigen::Matrix2Xd& v) const {
   const inn_kernels::Table& table = *ActiveTable(architecture_, kernels_);
   const inn_kernels::Net net = KernelNet();
-  const Eigen::Index m = v.cols();
-  const Eigen::Index chunks = (m + inn_kernels::kChunk - 1) / inn_kernels::kChunk;
-  std::vector<KernelScratch> scratch;
-  for (int w = 0; w < Workers(threads_, chunks); ++w) scratch.emplace_back(table.scratch_doubles(net));
-  ForEachChunk(threads_, chunks, [&](Eigen::Index c, int worker) {
-    const Eigen::Index first = c * inn_kernels::kChunk;
-    table.inverse(net, v.data() + 2 * first, ChunkCount(first, m),
-                  scratch[static_cast<std::size_t>(worker)].data());
-  });
+  RunKernelChunks(table, net, threads_, v.cols(),
+                  [&](Eigen::Index, Eigen::Index first, int count, double* scratch) {
+                    table.inverse(net, v.data() + 2 * first, count, scratch);
+                  });
 }
 
 void CouplingInn::TangentFast(Eigen::Matrix2Xd& v, Eigen::Matrix2Xd& dv) const {
   const inn_kernels::Table& table = *ActiveTable(architecture_, kernels_);
   const inn_kernels::Net net = KernelNet();
-  const Eigen::Index m = v.cols();
-  const Eigen::Index chunks = (m + inn_kernels::kChunk - 1) / inn_kernels::kChunk;
-  std::vector<KernelScratch> scratch;
-  for (int w = 0; w < Workers(threads_, chunks); ++w) scratch.emplace_back(table.scratch_doubles(net));
-  ForEachChunk(threads_, chunks, [&](Eigen::Index c, int worker) {
-    const Eigen::Index first = c * inn_kernels::kChunk;
-    table.tangent(net, v.data() + 2 * first, dv.data() + 2 * first, ChunkCount(first, m),
-                  scratch[static_cast<std::size_t>(worker)].data());
-  });
+  RunKernelChunks(table, net, threads_, v.cols(),
+                  [&](Eigen::Index, Eigen::Index first, int count, double* scratch) {
+                    table.tangent(net, v.data() + 2 * first, dv.data() + 2 * first, count, scratch);
+                  });
 }
 
 Eigen::Matrix2Xd CouplingInn::JacobianVectorProduct(
@@ -614,16 +617,13 @@ void CouplingInn::BackwardFast(const InnTape& tape, Eigen::Matrix2Xd& G,
   if (per_point) per_point->resize(m, num_parameters());
   // One gradient per chunk, added up in chunk order afterwards: the same sum for any thread count.
   Eigen::MatrixXd chunk_grads(grad_theta ? num_parameters() : 0, grad_theta ? chunks : 0);
-  std::vector<KernelScratch> scratch;
-  for (int w = 0; w < Workers(threads_, chunks); ++w) scratch.emplace_back(table.scratch_doubles(net));
-  ForEachChunk(threads_, chunks, [&](Eigen::Index c, int worker) {
-    const Eigen::Index first = c * inn_kernels::kChunk;
-    table.backward(net, tape.states.data() + static_cast<std::size_t>(c) * per_chunk,
-                   G.data() + 2 * first, ChunkCount(first, m),
-                   grad_theta ? chunk_grads.col(c).data() : nullptr,
-                   per_point ? per_point->data() : nullptr, m, first,
-                   scratch[static_cast<std::size_t>(worker)].data());
-  });
+  RunKernelChunks(table, net, threads_, m,
+                  [&](Eigen::Index c, Eigen::Index first, int count, double* scratch) {
+                    table.backward(net, tape.states.data() + static_cast<std::size_t>(c) * per_chunk,
+                                   G.data() + 2 * first, count,
+                                   grad_theta ? chunk_grads.col(c).data() : nullptr,
+                                   per_point ? per_point->data() : nullptr, m, first, scratch);
+                  });
   if (grad_theta) {
     grad_theta->setZero(num_parameters());
     for (Eigen::Index c = 0; c < chunks; ++c) *grad_theta += chunk_grads.col(c);

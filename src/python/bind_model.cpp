@@ -12,6 +12,7 @@
 #include "sddt/floquet.hpp"
 #include "sddt/inn.hpp"
 #include "sddt/model.hpp"
+#include "sddt/model_report.hpp"
 #include "sddt/policy.hpp"
 #include "sddt/rollout.hpp"
 
@@ -22,62 +23,8 @@ std::string PathArgument(const py::object& path) {
   return py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>();
 }
 
-py::list Pair(const Eigen::Vector2d& v) { return py::cast(std::vector<double>{v.x(), v.y()}); }
-py::list Triple(const Eigen::Vector3d& v) {
-  return py::cast(std::vector<double>{v[0], v[1], v[2]});
-}
-
-// The model part of `sddt info --json` (the same keys, without "floquet").
-py::dict Info(const Model& model) {
-  py::dict j;
-  const InnArchitecture& a = model.architecture;
-  py::dict architecture;
-  architecture["blocks"] = a.blocks;
-  architecture["width"] = a.width;
-  architecture["depth"] = a.depth;
-  architecture["fourier_frequencies"] = a.fourier_frequencies;
-  architecture["clamp"] = a.clamp;
-  architecture["activation"] = ToString(a.activation);
-  architecture["description"] = a.Describe();
-  j["architecture"] = architecture;
-  j["parameter_count"] = model.parameters.size();
-  const BaseSystemParams& b = model.base;
-  py::dict base;
-  base["mu"] = b.mu;
-  base["alpha"] = b.alpha;
-  base["radius"] = b.radius;
-  base["centre"] = Pair(b.centre);
-  base["angular_speed"] = b.angular_speed;
-  base["direction"] = b.direction;
-  base["period"] = b.Period();
-  j["base"] = base;
-  py::dict normalisation;
-  normalisation["centre"] = Pair(model.normalisation.centre);
-  normalisation["scale"] = model.normalisation.scale;
-  j["normalisation"] = normalisation;
-  j["T_world_surface"] = PoseArray(model.X_WS).attr("tolist")();
-  if (!model.provenance_json.empty()) j["provenance"] = JsonToPython(model.provenance_json);
-  return j;
-}
-
-py::dict Floquet(const FloquetReport& f) {
-  py::dict j;
-  j["period"] = f.period;
-  j["numerical"] = Triple(f.numerical);
-  j["analytic"] = Triple(f.analytic);
-  j["numerical_exponents"] = Triple(f.numerical_exponents);
-  j["analytic_exponents"] = Triple(f.analytic_exponents);
-  j["max_abs_error"] = f.max_abs_error;
-  j["max_exponent_error"] = f.max_exponent_error;
-  j["closure_error"] = f.closure_error;
-  j["tolerance"] = f.tolerance;
-  j["exponent_tolerance"] = f.exponent_tolerance;
-  j["consistent"] = f.consistent;
-  return j;
-}
-
 // What `sddt eval --json` prints.
-py::dict Evaluate(const Model& model, const py::object& sketch_value, double tolerance) {
+py::object Evaluate(const Model& model, const py::object& sketch_value, double tolerance) {
   const SketchArgument sketch = ToSketchArgument(sketch_value);
   VerdictOptions verdict_options;
   verdict_options.max_hausdorff_normalised = tolerance;
@@ -93,23 +40,7 @@ py::dict Evaluate(const Model& model, const py::object& sketch_value, double tol
     e = EvaluateCycle(model, report.admissible ? report.cleaned : sketch.input.points);
     verdict = JudgeCycle(e, verdict_options);
   }
-  py::dict j;
-  j["hausdorff"] = e.hausdorff;
-  j["hausdorff_normalised"] = e.hausdorff_normalised;
-  j["sketch_to_cycle"] = e.sketch_to_cycle;
-  j["cycle_to_sketch"] = e.cycle_to_sketch;
-  j["witness_sketch"] = Pair(e.witness_sketch);
-  j["witness_cycle"] = Pair(e.witness_cycle);
-  j["bbox_diagonal"] = e.bbox_diagonal;
-  j["cycle_samples"] = e.cycle_samples;
-  j["sketch_admissible"] = report.admissible;
-  j["cycle_length"] = e.cycle_length;
-  j["sketch_length"] = e.sketch_length;
-  j["length_ratio"] = e.length_ratio;
-  j["max_condition"] = e.max_condition;
-  j["verdict"] = ToString(verdict.verdict);
-  j["verdict_reasons"] = verdict.reasons;
-  return j;
+  return JsonToPython(EvaluationJson(e, verdict, report.admissible));
 }
 
 bool WorldFrame(const std::string& frame) {
@@ -263,7 +194,7 @@ Make one with sddt.fit, Model.load or Model.identity; query it through sddt.Poli
           py::arg("n") = 512,
           "The learned limit cycle at n equal phases of the base cycle: an (n, 2) array in "
           "sketch units (as `sddt cycle`).")
-      .def("info", &Info,
+      .def("info", [](const Model& model) { return JsonToPython(ModelInfoJson(model)); },
            "Architecture, parameter count, base system, normalisation, T_world_surface and "
            "provenance: the dict of `sddt info --json` without its \"floquet\".")
       .def(
@@ -274,7 +205,7 @@ Make one with sddt.fit, Model.load or Model.identity; query it through sddt.Poli
               py::gil_scoped_release release;
               report = ComputeFloquet(Policy(model), tolerance);
             }
-            return Floquet(report);
+            return JsonToPython(FloquetJson(report));
           },
           py::arg("tolerance") = 1e-4,
           "The stability certificate: Floquet multipliers of the learned cycle, numerical and "

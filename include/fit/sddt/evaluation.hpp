@@ -57,6 +57,10 @@ struct Verdict {
   std::vector<std::string> reasons;  // one sentence per failed criterion; empty when good
 };
 Verdict JudgeCycle(const CycleEvaluation& evaluation, const VerdictOptions& options = {});
+// What `sddt eval --json` prints (and the Python module's Model.evaluate returns): the
+// evaluation's fields, "sketch_admissible", "verdict" and "verdict_reasons"; compact.
+std::string EvaluationJson(const CycleEvaluation& evaluation, const Verdict& verdict,
+                           bool sketch_admissible);
 
 
 struct ContactEvaluationOptions {
