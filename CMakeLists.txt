@@ -37,18 +37,20 @@ endif()
 #   sddt::geometry  geometry/    include/geometry/sddt/  core + CGAL, OpenCV (no highgui)
 #   sddt::fit       solvers/     include/fit/sddt/       geometry + one static target per backend
 #   sddt::viz       src/viz/     include/viz/sddt/       fit + OpenCV imgcodecs (highgui: GUI)
+#   sddt::robot     src/robot/   include/robot/sddt/     core + KDL, kdl_parser, urdfdom (private)
 #   sddt            src/cli/     the command-line program
 #   sddt-bench      bench/harness/  the experiment harness behind `sddt bench`
 add_subdirectory(src/core)
 add_subdirectory(geometry)
 add_subdirectory(solvers)
 add_subdirectory(src/viz)
+add_subdirectory(src/robot)
 add_subdirectory(src/cli)
 
 # The umbrella target for existing consumers: every library.
 add_library(sddt INTERFACE)
 add_library(sddt::sddt ALIAS sddt)
-target_link_libraries(sddt INTERFACE sddt_core sddt_geometry sddt_fit sddt_viz)
+target_link_libraries(sddt INTERFACE sddt_core sddt_geometry sddt_fit sddt_viz sddt_robot)
 
 add_subdirectory(bench)  # the harness always (`sddt bench` runs it); the kernels when enabled
 if(SDDT_BUILD_TESTS)
@@ -60,15 +62,15 @@ if(SDDT_FUZZ)  # libFuzzer targets, clang only: tests/fuzz/README.md
 endif()
 
 # Install rules and an exported package: find_package(sddt) then link sddt::core (a controller),
-# sddt::geometry, sddt::fit, sddt::viz or the umbrella sddt::sddt. The headers of every room
+# sddt::geometry, sddt::fit, sddt::viz, sddt::robot or the umbrella sddt::sddt. The headers of every room
 # install into one include/sddt/.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS sddt_core sddt_geometry sddt_fit sddt_viz sddt EXPORT sddtTargets
+install(TARGETS sddt_core sddt_geometry sddt_fit sddt_viz sddt_robot sddt EXPORT sddtTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS sddt_cli sddt_bench_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-foreach(room core geometry fit viz)
+foreach(room core geometry fit viz robot)
   install(DIRECTORY include/${room}/sddt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()
 install(EXPORT sddtTargets NAMESPACE sddt:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sddt)

@@ -25,6 +25,6 @@ foreach(src ${SDDT_BENCH_SOURCES})
   target_compile_options(${name} PRIVATE ${SDDT_WARNINGS})
   # The benchmarks that fit the dataset's shapes read them from the source tree.
   target_compile_definitions(${name} PRIVATE SDDT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(${name} PRIVATE sddt_fit_internal sddt_fit sddt_geometry sddt_core
+  target_link_libraries(${name} PRIVATE sddt_fit_internal sddt_fit sddt_robot sddt_geometry sddt_core
                         benchmark::benchmark)
 endforeach()

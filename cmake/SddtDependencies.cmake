@@ -41,3 +41,18 @@ if(SDDT_WITH_IPOPT)
     sddt_missing("Ipopt (pkg-config module 'ipopt')" "coinor-libipopt-dev")
   endif()
 endif()
+
+# robot: KDL (orocos-kdl), kdl_parser and urdfdom, found by their headers and libraries (Debian's
+# kdl_parser CMake config would pull in ROS's rosconsole and urdf packages as well).
+macro(sddt_find_header_library prefix header library debian_package)
+  find_path(${prefix}_INCLUDE_DIR ${header})
+  find_library(${prefix}_LIBRARY ${library})
+  if(NOT ${prefix}_INCLUDE_DIR OR NOT ${prefix}_LIBRARY)
+    sddt_missing("${header} / lib${library}" "${debian_package}")
+  endif()
+endmacro()
+sddt_find_header_library(SDDT_KDL kdl/chain.hpp orocos-kdl liborocos-kdl-dev)
+sddt_find_header_library(SDDT_KDL_PARSER kdl_parser/kdl_parser.hpp kdl_parser libkdl-parser-dev)
+sddt_find_header_library(SDDT_URDFDOM urdf_parser/urdf_parser.h urdfdom_model liburdfdom-dev)
+sddt_find_header_library(SDDT_CONSOLE_BRIDGE console_bridge/console.h console_bridge
+                         libconsole-bridge-dev)

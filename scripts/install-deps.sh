@@ -6,6 +6,7 @@ packages=(
   libeigen3-dev libcgal-dev libboost-dev libgmp-dev libmpfr-dev
   libnlopt-dev libnlopt-cxx-dev coinor-libipopt-dev libopenblas0-pthread
   libopencv-dev nlohmann-json3-dev libcli11-dev
+  liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev libconsole-bridge-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   librsvg2-bin xvfb xdotool
 )

@@ -12,7 +12,7 @@ list(REMOVE_ITEM SDDT_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/command.cpp
 add_executable(sddt_cli ${SDDT_CLI_SOURCES})
 set_target_properties(sddt_cli PROPERTIES OUTPUT_NAME sddt RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_compile_options(sddt_cli PRIVATE ${SDDT_WARNINGS})
-target_link_libraries(sddt_cli PRIVATE sddt_cli_framework sddt_viz sddt_fit sddt_geometry sddt_core
+target_link_libraries(sddt_cli PRIVATE sddt_cli_framework sddt_viz sddt_robot sddt_fit sddt_geometry sddt_core
                       nlohmann_json::nlohmann_json)
 if(SDDT_WITH_GUI)
   target_compile_definitions(sddt_cli PRIVATE SDDT_WITH_GUI=1)

@@ -36,12 +36,12 @@ if echo "$closure" | grep -E 'not found'; then
   echo "FAIL: unresolved libraries"
   exit 1
 fi
-forbidden=$(echo "$closure" | grep -o -E 'lib(ipopt|nlopt|gmp|mpfr|opencv|CGAL|coinmumps)[^ ]*' || true)
+forbidden=$(echo "$closure" | grep -o -E 'lib(ipopt|nlopt|gmp|mpfr|opencv|CGAL|coinmumps|orocos|kdl_parser|urdf)[^ ]*' || true)
 if [[ -n "$forbidden" ]]; then
   echo "FAIL: sddt::core drags in" $forbidden
   exit 1
 fi
-if ! echo "$closure" | grep -q 'libsddt_core' || echo "$closure" | grep -q -E 'libsddt_(geometry|fit|viz)'; then
+if ! echo "$closure" | grep -q 'libsddt_core' || echo "$closure" | grep -q -E 'libsddt_(geometry|fit|viz|robot)'; then
   echo "FAIL: the core-only consumer should link libsddt_core and no other room"
   exit 1
 fi
