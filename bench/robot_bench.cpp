@@ -19,7 +19,7 @@ sddt::Model TableModel(int architecture) {
     const sddt::InnArchitecture arch = sddt::FitOptions::DefaultArchitecture();
     model = sddt::Model::Identity(0.2, Eigen::Vector2d::Zero(), arch);
     sddt::CouplingInn inn(arch);
-    inn.Initialise(1, 0.3);
+    inn.Initialise(1, 0.05);  // small weights: invertible in double precision on the cycle
     model.parameters = inn.parameters();
   }
   model.X_WS.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
@@ -48,9 +48,20 @@ void BM_ControlStep(benchmark::State& state) {
       qd.setZero();
     }
   }
-  state.SetLabel(state.range(0) == 0 ? "identity INN" : policy.model().architecture.Describe());
+  state.SetLabel((state.range(0) == 0 ? "identity INN, " : "") +
+                 policy.model().architecture.Describe());
 }
 BENCHMARK(BM_ControlStep)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// The policy's share of a step: its velocity at the tool point, in world.
+void BM_PolicyVelocityWorld(benchmark::State& state) {
+  const sddt::Policy policy(TableModel(static_cast<int>(state.range(0))));
+  sddt::PolicyWorkspace ws = policy.MakeWorkspace();
+  const Eigen::Vector3d p(0.45, 0.05, 0.32);
+  for (auto _ : state) benchmark::DoNotOptimize(policy.VelocityWorld(p, ws).data());
+  state.SetLabel(policy.model().architecture.Describe());
+}
+BENCHMARK(BM_PolicyVelocityWorld)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_PandaPoseAndJacobian(benchmark::State& state) {
   const sddt::Arm arm = sddt::Arm::Panda();

@@ -356,6 +356,17 @@ TEST(RobotExecute, ACycleTheArmCannotFollowIsRefusedWithTheCause) {
         << what;
     std::cout << what << "\n";
   }
+  // The surface through the arm's own base (X_WS the identity): the elbow runs into its limit.
+  try {
+    Execute(Policy(Model::Identity(0.2)), arm, options);
+    FAIL() << "the run did not refuse";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("joint 'panda_joint4' is pinned at its lower limit -3.0718"),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find("at t = "), std::string::npos) << what;
+  }
 }
 
 TEST(RobotExecute, OptionsAndReportStartOutInvalid) {
