@@ -11,6 +11,7 @@
 #include "sddt/error.hpp"
 #include "sddt/execute.hpp"
 #include "sddt/model.hpp"
+#include "sddt/plot.hpp"
 #include "sddt/policy.hpp"
 #include "testing/cli.hpp"
 #include "testing/robot.hpp"
@@ -425,6 +426,101 @@ TEST_F(ExecuteCli, WritesJointTrajectoryJsonAndCsv) {
   const testing::CliResult usage =
       Run("execute '" + model + "' --robot panda --push 1,2 --duration 1 -o x.json");
   EXPECT_EQ(usage.code, 2);
+}
+
+}  // namespace
+}  // namespace sddt
+
+namespace sddt {
+namespace {
+
+int CountColour(const Image& image, const Eigen::Vector3i& rgb, int tolerance = 40) {
+  int count = 0;
+  for (int y = 0; y < image.height; ++y) {
+    for (int x = 0; x < image.width; ++x) {
+      if ((image.Rgb(x, y) - rgb).cwiseAbs().maxCoeff() <= tolerance) ++count;
+    }
+  }
+  return count;
+}
+
+const Eigen::Vector3i kOrangeRgb(255, 140, 0);
+
+// The robot figure: four panels; the tool path drawn in orange where the surface panel maps it.
+TEST(RobotPlot, DrawsTheArmTheToolPathAndTheJoints) {
+  const Model model = testing::TableCircle();
+  const Policy policy(model);
+  const Arm arm = Arm::Panda();
+  ExecutionOptions options;
+  options.duration_s = 10.0;
+  const ExecutionResult r = Execute(policy, arm, options);
+  RobotRun run;
+  run.joint_names = r.joint_names;
+  run.time_s = r.time_s;
+  run.positions = r.positions;
+  run.tool_path_W = r.tool_path_W;
+  run.q_min = arm.limits().q_min;
+  run.q_max = arm.limits().q_max;
+  ArmWorkspace ws = arm.MakeWorkspace();
+  for (Eigen::Index k : {Eigen::Index{0}, r.time_s.size() - 1}) {
+    run.arm_W.push_back(arm.FrameOrigins(r.positions.col(k), ws));
+    run.arm_times_s.push_back(r.time_s[k]);
+  }
+  // The last frame origin is the tool point.
+  EXPECT_LT((run.arm_W.back().rightCols<1>() - r.tool_path_W.rightCols<1>()).norm(), 1e-12);
+  PlotOptions plot_options;
+  plot_options.width = 1000;
+  plot_options.height = 900;
+  const Plot plot = RenderRobotPlot(model, policy.LimitCycle(200), run, plot_options);
+  ASSERT_EQ(plot.panels.size(), 4u);
+  EXPECT_EQ(plot.image.width, 1000);
+  EXPECT_GT(CountColour(plot.image, kOrangeRgb), 200);
+  // The end of the tool path, on the surface panel (sketch coordinates a = x_S, b = z_S).
+  const Eigen::Vector3d end_S = model.X_WS.inverse() * Eigen::Vector3d(r.tool_path_W.rightCols<1>());
+  const Eigen::Vector2d px = plot.panels[2].ToPixel(Eigen::Vector3d(end_S.x(), 0.0, end_S.z()));
+  int near = 0;
+  for (int dy = -2; dy <= 2; ++dy) {
+    for (int dx = -2; dx <= 2; ++dx) {
+      const Eigen::Vector3i c = plot.image.Rgb(static_cast<int>(px.x()) + dx, static_cast<int>(px.y()) + dy);
+      // Orange, or the red cycle it lies on.
+      if ((c - kOrangeRgb).cwiseAbs().maxCoeff() <= 60 || (c.x() > 150 && c.y() < 100)) ++near;
+    }
+  }
+  EXPECT_GT(near, 0);
+  run.q_min.resize(3);
+  EXPECT_THROW(RenderRobotPlot(model, Eigen::Matrix2Xd(2, 0), run, plot_options), InputError);
+}
+
+class RobotFigureCli : public testing::CliTest {};
+
+// `sddt plot --kind robot` and the tool path in `sddt overlay`, on a circle on the wall of the
+// bundled star scene (X_WS the scene's plane), the arm placed in front of the wall.
+TEST_F(RobotFigureCli, PlotAndOverlayDrawTheRun) {
+  const std::string scene = std::string(SDDT_SOURCE_DIR) + "/datasets/scenes/star-wall-oblique.json";
+  Model model = Model::Identity(0.15);
+  model.X_WS.translation() << 0.3, 2.0, 1.2;  // the scene's plane: T_world_plane
+  SaveModel(model, Path("wall.json"));
+  const std::string base = "--robot panda --base -0.2,1.7,1.2,-0.7071068,0,0,0.7071068";
+  const testing::CliResult run = Run("execute '" + Path("wall.json") + "' " + base +
+                                     " --duration 8 -o '" + Path("run.json") + "'");
+  ASSERT_EQ(run.code, 0) << run.err;
+  const testing::CliResult plot = Run("plot '" + Path("wall.json") + "' --kind robot --execution '" +
+                                      Path("run.json") + "' " + base + " -o '" + Path("robot.png") + "'");
+  ASSERT_EQ(plot.code, 0) << plot.err;
+  const Image figure = ReadImage(Path("robot.png"));
+  EXPECT_EQ(figure.width, 1200);
+  EXPECT_GT(CountColour(figure, kOrangeRgb), 200);
+  const testing::CliResult overlay = Run("overlay '" + Path("wall.json") + "' --scene '" + scene +
+                                         "' --execution '" + Path("run.json") + "' -o '" +
+                                         Path("overlay.png") + "'");
+  ASSERT_EQ(overlay.code, 0) << overlay.err;
+  EXPECT_GT(CountColour(ReadImage(Path("overlay.png")), kOrangeRgb), 100);
+  // The wrong arm for the run is refused.
+  const testing::CliResult wrong = Run("plot '" + Path("wall.json") + "' --kind robot --execution '" +
+                                       Path("run.json") + "' -o '" + Path("x.png") + "'");
+  EXPECT_EQ(wrong.code, 1);
+  EXPECT_NE(wrong.err.find("--kind robot needs --execution RUN.json and --robot"), std::string::npos)
+      << wrong.err;
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "robot_input.hpp"
 #include "sddt/plot.hpp"
 
 namespace sddt::cli {
@@ -12,7 +13,7 @@ namespace {
 
 Command SetupOverlay(CLI::App& app) {
   struct Options {
-    std::string model, scene, output, image, camera;
+    std::string model, scene, output, image, camera, execution;
     OverlayOptions overlay;
   };
   auto o = std::make_shared<Options>();
@@ -29,8 +30,14 @@ Command SetupOverlay(CLI::App& app) {
                   "Duration of the rollout in periods (0: none)")
       ->transform(NonNegativeNumber())
       ->capture_default_str();
+  Input(sub->add_option("--execution", o->execution,
+                        "A run of `sddt execute` (its JSON): its tool path is drawn instead of "
+                        "the rollout"));
   return {sub, [o]() {
             const Model model = LoadModel(o->model);
+            if (!o->execution.empty()) {
+              o->overlay.tool_path_W = ReadExecutionFile(o->execution).tool_path_W;
+            }
             const Scene scene =
                 o->camera.empty() ? ReadScene(o->scene) : ReadScene(o->scene, o->camera);
             std::optional<Image> background;

@@ -303,6 +303,20 @@ Eigen::Isometry3d Arm::ToolPoseAndJacobian(const Eigen::Ref<const Eigen::VectorX
   return X_WB_ * ToEigen(w.frame);
 }
 
+Eigen::Matrix3Xd Arm::FrameOrigins(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                   ArmWorkspace& ws) const {
+  ArmWorkspace::Impl& w = *ws.impl();
+  w.q.data = q;
+  const int segments = static_cast<int>(impl_->chain.getNrOfSegments());
+  Eigen::Matrix3Xd origins(3, segments + 1);
+  origins.col(0) = X_WB_.translation();
+  for (int s = 1; s <= segments; ++s) {
+    w.fk.JntToCart(w.q, w.frame, s);
+    origins.col(s) = X_WB_ * Eigen::Vector3d(w.frame.p.x(), w.frame.p.y(), w.frame.p.z());
+  }
+  return origins;
+}
+
 void Arm::CheckJoints(const Eigen::Ref<const Eigen::VectorXd>& q, const std::string& what) const {
   if (q.size() != dof()) {
     throw InputError(what + ": expected " + std::to_string(dof()) + " joint values for " + name() +

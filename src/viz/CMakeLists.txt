@@ -2,7 +2,7 @@
 # Images are read by sddt::geometry's reader (sddt_geometry_internal: a build-tree-only header).
 set(SDDT_VIZ_SOURCES
   axes.cpp figure_trajectories.cpp figures_surface.cpp image_io.cpp info_panel.cpp overlay.cpp
-  plot.cpp)
+  plot.cpp figure_robot.cpp)
 set(SDDT_VIZ_OPENCV opencv_core opencv_imgproc opencv_imgcodecs)
 if(SDDT_WITH_GUI)
   list(APPEND SDDT_VIZ_SOURCES plot_window.cpp)

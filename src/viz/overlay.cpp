@@ -27,6 +27,10 @@ bool OverlayOptions::IsValid(std::string* why) const {
     if (why) *why = "rollout_periods must be >= 0";
     return false;
   }
+  if (!tool_path_W.allFinite()) {
+    if (why) *why = "tool_path_W must be finite";
+    return false;
+  }
   return true;
 }
 
@@ -144,7 +148,16 @@ Image RenderOverlay(const Model& model, const Scene& scene, const std::optional<
     plot_internal::DrawPixelPath(image, scene.pixels, true, kGreen, w + 3);
     legend.push_back({"your sketch", kGreen});
   }
-  if (options.rollout_periods > 0) {
+  if (options.tool_path_W.cols() >= 2) {
+    std::vector<bool> visible;
+    const Eigen::Matrix2Xd px = plot_internal::ProjectVisible(camera, options.tool_path_W, &visible);
+    const cv::Scalar orange(0, 140, 255);
+    plot_internal::DrawPixelPath(image, px, false, orange, std::max(1, w - 1));
+    if (visible[0])
+      cv::circle(image, cv::Point(static_cast<int>(px(0, 0)), static_cast<int>(px(1, 0))), w + 3,
+                 orange, cv::FILLED, cv::LINE_AA);
+    legend.push_back({"robot tool path (dot: start)", orange});
+  } else if (options.rollout_periods > 0) {
     const BaseSystemParams& b = model.base;
     // A start outside the cycle and in front of the surface (towards the camera: y_S points away).
     const Eigen::Vector3d u(b.centre.x() + 1.5 * b.radius, -0.6 * b.radius, b.centre.y());

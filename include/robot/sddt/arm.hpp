@@ -97,6 +97,10 @@ class Arm {
   Eigen::Isometry3d ToolPoseAndJacobian(const Eigen::Ref<const Eigen::VectorXd>& q,
                                         ArmWorkspace& ws, Eigen::Matrix<double, 6, Eigen::Dynamic>* J) const;
 
+  // The origins of the chain's frames in world, base to tool: the base, then the tip of every
+  // segment (so the arm can be drawn as a polyline). 3 x (segments + 1).
+  Eigen::Matrix3Xd FrameOrigins(const Eigen::Ref<const Eigen::VectorXd>& q, ArmWorkspace& ws) const;
+
   // Throws sddt::InputError naming the joint (and `what`) when q has the wrong size, is not
   // finite or lies outside the position limits.
   void CheckJoints(const Eigen::Ref<const Eigen::VectorXd>& q, const std::string& what) const;

@@ -93,10 +93,34 @@ struct Plot {
 // sddt::InputError for invalid options or an invalid model.
 Plot RenderPlot(const Model& model, const Eigen::Matrix2Xd& sketch, const PlotOptions& options);
 
+// An arm's run (what `sddt execute` writes; sddt/execute.hpp), as plain data, for the robot figure.
+struct RobotRun {
+  std::vector<std::string> joint_names;
+  Eigen::VectorXd time_s;       // time from start of each point
+  Eigen::MatrixXd positions;    // joints x points
+  Eigen::VectorXd q_min, q_max;  // the joints' position limits
+  Eigen::Matrix3Xd tool_path_W = Eigen::Matrix3Xd(3, 0);  // the tool point at each time, world
+  // The arm drawn as polylines through its frame origins (world, base to tool) at a few times.
+  std::vector<Eigen::Matrix3Xd> arm_W;
+  std::vector<double> arm_times_s;
+};
+
+// `sddt plot --kind robot`: four panels in a 2 x 2 grid: the arm at the instants of run.arm_W with
+// the tool path and the learned cycle, seen from the side (world x, z) and from above (world x,
+// y); the tool path over the sketch (green) and the learned cycle (red) on the surface (sketch
+// coordinates); every joint's position over time, in its range (0 its lower, 1 its upper limit,
+// both drawn). The tool path is orange, the arm grey (darker later). Throws sddt::InputError for
+// invalid options or a run whose sizes disagree.
+Plot RenderRobotPlot(const Model& model, const Eigen::Matrix2Xd& sketch, const RobotRun& run,
+                     const PlotOptions& options);
+
 struct OverlayOptions {
   int cycle_samples = 720;
   double rollout_periods = 2.0;  // one rollout from a start off the surface, 0: none
   bool draw_sketch = true;       // the scene's pixels (the user's stroke) in green
+  // An executed tool path (world; `sddt execute`), drawn in orange instead of the rollout when
+  // it has points.
+  Eigen::Matrix3Xd tool_path_W = Eigen::Matrix3Xd(3, 0);
   bool IsValid(std::string* why) const;
 };
 
