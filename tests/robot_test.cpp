@@ -10,6 +10,7 @@
 #include "sddt/arm.hpp"
 #include "sddt/error.hpp"
 #include "sddt/execute.hpp"
+#include "sddt/floquet.hpp"
 #include "sddt/model.hpp"
 #include "sddt/plot.hpp"
 #include "sddt/policy.hpp"
@@ -290,6 +291,39 @@ TEST(RobotExecute, SpeedRescalesTimeNotTheCycle) {
   double length = 0.0;
   for (Eigen::Index k = first; k < last; ++k) length += (r.tool_path_W.col(k + 1) - r.tool_path_W.col(k)).norm();
   EXPECT_NEAR(length / (r.time_s[last] - r.time_s[first]), 0.3, 0.01);
+}
+
+// --speed's field s f is the policy of the same network over the base system with every rate
+// (mu, alpha, angular speed) times s: its Floquet certificate holds with the same multipliers.
+TEST(RobotExecute, SpeedKeepsTheFloquetMultipliers) {
+  Model model = TableCircle(0.2);
+  model.base.mu = 0.7;  // distinct rates, so a wrong scaling would show
+  model.base.alpha = 1.3;
+  const Policy policy(model);
+  const Arm arm = Arm::Panda();
+  ExecutionOptions options;
+  options.duration_s = 1.0;
+  options.speed_m_per_s = 0.45;
+  ExecutionController controller(policy, arm, options);
+  const double s = controller.speed_scale();
+  Model scaled = model;
+  scaled.base.mu *= s;
+  scaled.base.alpha *= s;
+  scaled.base.angular_speed *= s;
+  const Policy scaled_policy(scaled);
+  PolicyWorkspace ws = policy.MakeWorkspace(), scaled_ws = scaled_policy.MakeWorkspace();
+  ExecutionController::StepInfo info;
+  controller.Compute(Arm::PandaReadyPose(), Eigen::VectorXd::Zero(7), &info);
+  const Eigen::Vector3d p = info.X_WT.translation();
+  EXPECT_LT((info.v_W - scaled_policy.VelocityWorld(p, scaled_ws)).norm(), 1e-12 * info.v_W.norm());
+  EXPECT_LT((info.v_W - s * policy.VelocityWorld(p, ws)).norm(), 1e-12 * info.v_W.norm());
+  const FloquetReport original = ComputeFloquet(policy), executed = ComputeFloquet(scaled_policy);
+  ASSERT_TRUE(original.consistent) << original.ToText();
+  ASSERT_TRUE(executed.consistent) << executed.ToText();
+  EXPECT_NEAR(executed.period, original.period / s, 1e-9);
+  EXPECT_LT((executed.numerical - original.numerical).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((executed.numerical_exponents - s * original.numerical_exponents).cwiseAbs().maxCoeff(),
+            1e-4);
 }
 
 // A push off the cycle and off the surface mid-run: the tool comes back within 1 mm.
