@@ -346,6 +346,25 @@ TEST(RobotExecute, RecoversFromAPush) {
   std::cout << report.BriefReport() << "\n";
 }
 
+// Any serial chain: the 6-joint URDF arm (one redundant joint for the 5-D task) tracks a 0.2 m
+// circle under it just as well.
+TEST(RobotExecute, AUrdfArmTracksTheCycle) {
+  const Arm arm = Arm::FromUrdfString(SixJointUrdf(), "l0", "tool");
+  ExecutionOptions options;
+  options.duration_s = 14.0;
+  options.start_joints.resize(6);
+  options.start_joints << 0.0, 0.5, 1.5, 0.0, M_PI - 2.0, 0.0;  // the tool pointing down
+  const ExecutionResult r =
+      Execute(Policy(TableCircle(0.1, Eigen::Vector3d(0.5, 0.0, 0.25))), arm, options);
+  EXPECT_EQ(r.joint_names[5], "j6");
+  ASSERT_GE(r.report.last_period_max_distance_to_cycle_m, 0.0) << r.report.BriefReport();
+  EXPECT_LT(r.report.last_period_max_distance_to_cycle_m, 1e-3) << r.report.BriefReport();
+  EXPECT_LT(r.report.max_orientation_error_deg, 1.0) << r.report.BriefReport();
+  EXPECT_GE(r.report.min_velocity_margin, 0.0);
+  EXPECT_GE(r.report.min_acceleration_margin, 0.0);
+  std::cout << r.report.BriefReport() << "\n";
+}
+
 TEST(RobotExecute, UnreachableSketchOrStartIsRefusedSayingWhere) {
   const Arm arm = Arm::Panda();
   ExecutionOptions options;
