@@ -41,10 +41,13 @@
 //
 // Refusals (sddt::InputError, never a silent stall): options that are not valid; start joints
 // outside the limits; a point of the learned cycle farther from the arm's base than its reach
-// (the message names the point); and during the run, an arm that cannot follow: the achieved
-// task velocity differs from the commanded one by more than half of it for longer than
-// stall_time_s, the message naming the time, the tool pose and the cause (the joint pinned at
-// which limit, or the singularity with its manipulability).
+// (the message names the point); and during the run, an arm that cannot follow for longer than
+// stall_time_s: either the damped least-squares solution misses more than half of the commanded
+// task velocity (a singularity: the message gives the manipulability), or a joint's braking bound
+// at its position limit scales the whole step below 1e-3 (the message names the joint and the
+// limit), always with the time and the tool point. Scaling by the velocity and acceleration
+// limits alone is a lag, not a refusal: a start far off the cycle, where the field is fast, is
+// slowed, not refused.
 #include <memory>
 #include <string>
 #include <vector>
