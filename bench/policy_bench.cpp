@@ -89,7 +89,8 @@ void BM_PolicyVelocityBatch(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * points.cols());
   Label(state, policy.model().architecture);
 }
-BENCHMARK(BM_PolicyVelocityBatch)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
+// Not 2: its random 0.3 output weights fail the policy's cycle check (Policy refuses the model).
+BENCHMARK(BM_PolicyVelocityBatch)->Arg(0)->Arg(1)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond);
 
 // The same batch as the policy computed it before its tangent pass: the reference inverse with
 // per-point Jacobians, then J_F g per point. Beside BM_PolicyVelocityBatch in the same run.
