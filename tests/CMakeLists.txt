@@ -32,15 +32,27 @@ if(NOT SDDT_SANITIZE)
 endif()
 
 # The Python package (src/python) with pytest, on the interpreter it is built for, from the build
-# tree. Not in the sanitized build: a sanitized module needs the sanitizer runtime preloaded into
-# the interpreter, which then reports the interpreter's own allocations.
-if(SDDT_WITH_PYTHON AND NOT SDDT_SANITIZE)
+# tree. In the sanitized build the interpreter (not itself sanitized) gets the sanitizer runtimes
+# preloaded and leak detection off (the interpreter's own allocations at exit are not ours); the
+# Dask test is left to the release build there (worker processes under ASan add minutes, not
+# coverage of our code).
+if(SDDT_WITH_PYTHON)
   set(python_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "SDDT_CLI=$<TARGET_FILE:sddt_cli>"
                  "SDDT_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "PYTHONDONTWRITEBYTECODE=1")
-  foreach(suite sddt dask_bench)
+  set(python_suites sddt dask_bench)
+  if(SDDT_SANITIZE)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                    OUTPUT_VARIABLE asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so
+                    OUTPUT_VARIABLE ubsan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND python_env "LD_PRELOAD=${asan_runtime}:${ubsan_runtime}"
+                "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1" "SDDT_SANITIZED=1")
+    set(python_suites sddt)
+  endif()
+  foreach(suite ${python_suites})
     add_test(NAME python_${suite}
              COMMAND ${SDDT_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
                      ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${suite}.py)
-    set_tests_properties(python_${suite} PROPERTIES ENVIRONMENT "${python_env}" TIMEOUT 900)
+    set_tests_properties(python_${suite} PROPERTIES ENVIRONMENT "${python_env}" TIMEOUT 1500)
   endforeach()
 endif()
