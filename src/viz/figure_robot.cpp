@@ -12,6 +12,7 @@
 #include "axes.hpp"
 #include "plot_internal.hpp"
 #include "sddt/error.hpp"
+#include "sddt/projector.hpp"
 #include "sddt/plot.hpp"
 #include "sddt/policy.hpp"
 
@@ -36,14 +37,6 @@ cv::Scalar JointColour(int i, int n) {
   const int k = n <= 1 ? 0 : static_cast<int>(std::lround(20 + 215.0 * i / (n - 1)));
   const cv::Vec3b c = lut.at<cv::Vec3b>(0, k);
   return cv::Scalar(c[0], c[1], c[2]);
-}
-
-Eigen::Matrix3Xd SurfaceToWorld(const Eigen::Isometry3d& X_WS, const Eigen::Matrix2Xd& ab) {
-  Eigen::Matrix3Xd p_S(3, ab.cols());
-  p_S.row(0) = ab.row(0);
-  p_S.row(1).setZero();
-  p_S.row(2) = ab.row(1);
-  return X_WS * p_S;
 }
 
 // The arm, the tool path and the learned cycle, seen through `view` (world to plot coordinates).
@@ -98,7 +91,7 @@ Plot RenderRobotPlot(const Model& model, const Eigen::Matrix2Xd& sketch, const R
   }
   const Policy policy(model);
   const Eigen::Matrix2Xd learned = policy.LimitCycle(options.cycle_samples);
-  const Eigen::Matrix3Xd cycle_W = SurfaceToWorld(model.X_WS, learned);
+  const Eigen::Matrix3Xd cycle_W = SurfaceFrame{model.X_WS}.ToWorld(learned);
   cv::Mat image(options.height, options.width, CV_8UC3, cv::Scalar(255, 255, 255));
   Plot plot;
   const int cw = options.width / 2, ch = options.height / 2;

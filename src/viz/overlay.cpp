@@ -12,6 +12,7 @@
 #include "plot_internal.hpp"
 #include "sddt/camera.hpp"
 #include "sddt/error.hpp"
+#include "sddt/projector.hpp"
 #include "sddt/plot.hpp"
 #include "sddt/policy.hpp"
 #include "sddt/rollout.hpp"
@@ -58,15 +59,6 @@ Eigen::Matrix2Xd ProjectVisible(const PinholeCamera& camera, const Eigen::Matrix
     (*visible)[keep[i]] = true;
   }
   return pixels;
-}
-
-// Sketch points (a, b) at (a, 0, b) in S, to the world.
-Eigen::Matrix3Xd SurfaceToWorld(const Eigen::Isometry3d& X_WS, const Eigen::Matrix2Xd& ab) {
-  Eigen::Matrix3Xd p_S(3, ab.cols());
-  p_S.row(0) = ab.row(0);
-  p_S.row(1).setZero();
-  p_S.row(2) = ab.row(1);
-  return X_WS * p_S;
 }
 
 void DrawOverlayLegend(cv::Mat& image,
@@ -180,7 +172,7 @@ Image RenderOverlay(const Model& model, const Scene& scene, const std::optional<
     }
   }
   const Eigen::Matrix3Xd cycle_W =
-      plot_internal::SurfaceToWorld(model.X_WS, policy.LimitCycle(options.cycle_samples));
+      SurfaceFrame{model.X_WS}.ToWorld(policy.LimitCycle(options.cycle_samples));
   std::vector<bool> visible;
   const Eigen::Matrix2Xd cycle_px = plot_internal::ProjectVisible(camera, cycle_W, &visible);
   plot_internal::DrawPixelPath(image, cycle_px, true, kRed, w);
