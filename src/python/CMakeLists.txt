@@ -8,8 +8,18 @@
 include(GNUInstallDirs)
 set(Python_EXECUTABLE ${SDDT_PYTHON_EXECUTABLE})
 set(PYBIND11_FINDPYTHON ON)
-find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
-find_package(pybind11 2.10 CONFIG REQUIRED)
+string(CONCAT sddt_python_hint
+  "the Python package needs ${SDDT_PYTHON_EXECUTABLE} with its headers and pybind11 (Debian: "
+  "python3-dev pybind11-dev python3-numpy; scripts/install-deps.sh installs them); or configure "
+  "with -DSDDT_WITH_PYTHON=OFF")
+find_package(Python COMPONENTS Interpreter Development.Module)
+if(NOT Python_FOUND)
+  message(FATAL_ERROR "sddt: ${sddt_python_hint}")
+endif()
+find_package(pybind11 2.10 CONFIG)
+if(NOT pybind11_FOUND)
+  message(FATAL_ERROR "sddt: ${sddt_python_hint}")
+endif()
 
 # Where the package installs, relative to CMAKE_INSTALL_PREFIX: the interpreter's own scheme
 # (Debian: lib/python3.X/dist-packages, on sys.path for the prefix /usr/local).
