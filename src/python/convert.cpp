@@ -49,13 +49,16 @@ const ErrorTypes& Errors() { return MutableErrors(); }
 
 void RegisterErrors(py::module_& m) {
   ErrorTypes& t = MutableErrors();
-  t.error = NewType("sddt.Error", "Base of every error sddt raises on purpose.",
-                    py::reinterpret_borrow<py::object>(PyExc_Exception));
+  // A ValueError, so that `except ValueError` catches every error of sddt with its C++ message.
+  t.error = NewType("sddt.Error",
+                    "Base of every error sddt raises on purpose (a ValueError), with the C++ "
+                    "message: a model whose weights overflow, a fit that failed, ...",
+                    py::reinterpret_borrow<py::object>(PyExc_ValueError));
   t.input_error = NewType(
       "sddt.InputError",
       "Bad or unreadable input: the message names the file, the line, the argument or the field "
-      "and what was expected. Also a ValueError.",
-      py::make_tuple(t.error, py::reinterpret_borrow<py::object>(PyExc_ValueError)));
+      "and what was expected.",
+      py::make_tuple(t.error));
   t.inadmissible = NewType(
       "sddt.InadmissibleSketch",
       "A sketch that is not a simple closed curve. .report is the validate report (a dict, as "

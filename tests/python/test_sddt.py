@@ -221,7 +221,8 @@ def test_an_inadmissible_sketch_raises_with_its_report():
     with pytest.raises(sddt.InadmissibleSketch) as caught:
         sddt.fit(figure_eight())
     report = caught.value.report
-    assert isinstance(caught.value, sddt.InputError)
+    assert isinstance(caught.value, sddt.InputError) and isinstance(caught.value, ValueError)
+    assert issubclass(sddt.Error, ValueError) and issubclass(sddt.InputError, sddt.Error)
     assert report == sddt.validate(figure_eight())
     assert not report["admissible"] and report["crossings"]
     assert "not an admissible sketch" in str(caught.value)
@@ -325,3 +326,17 @@ def test_the_example_fits_plots_and_rolls_out(tmp_path):
     assert result.returncode == 0, result.stderr
     assert "consistent: True" in result.stdout and "verdict good" in result.stdout, result.stdout
     assert out.stat().st_size > 20000
+
+
+def test_a_numerical_error_is_an_sddt_error_with_the_cpp_message():
+    # A model whose weights overflow on its own cycle is refused when read, naming the field ...
+    text = json.loads(sddt.Model.identity(1.0).to_json())
+    rng = np.random.default_rng(1)
+    text["parameters"] = (rng.normal(size=len(text["parameters"])) * 30).tolist()
+    with pytest.raises(sddt.InputError, match="field 'parameters'.*learned cycle is unusable"):
+        sddt.Model.from_json(json.dumps(text))
+    # ... and a velocity that is not finite is a numerical error (not bad input), naming the point.
+    policy = sddt.Policy(sddt.Model.identity(1.0))
+    with pytest.raises(sddt.Error, match=r"velocity at \(1e\+300, 0, 0\) is not finite") as caught:
+        policy.velocity(np.array([[0.5, 0.0, 0.0], [1e300, 0.0, 0.0]]))
+    assert not isinstance(caught.value, sddt.InputError) and isinstance(caught.value, ValueError)

@@ -13,9 +13,10 @@ the policy f(x) = J_F(F^-1(x)) g(F^-1(x)) is stable by construction.
     v = policy.velocity(points)               # (N, 3) -> (N, 3)
     t, x = sddt.rollout(model, starts, duration=20.0, dt=0.05)
 
-Errors: sddt.InputError (also a ValueError) for bad input, naming the argument, file or field;
-sddt.InadmissibleSketch (an InputError) with .report for a sketch that is not a simple closed
-curve; sddt.Error for the rest. Arrays are float64 numpy arrays, points as rows.
+Errors are ValueErrors with the C++ message: sddt.InputError for bad input, naming the argument,
+file or field; sddt.InadmissibleSketch (an InputError) with .report for a sketch that is not a
+simple closed curve; sddt.Error (the base of both) for the rest. Arrays are float64 numpy arrays,
+points as rows.
 """
 from ._sddt import (  # noqa: F401  (the public API)
     Error,
