@@ -19,10 +19,6 @@
 namespace sddt::python {
 namespace {
 
-std::string PathArgument(const py::object& path) {
-  return py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>();
-}
-
 // What `sddt eval --json` prints.
 py::object Evaluate(const Model& model, const py::object& sketch_value, double tolerance) {
   const SketchArgument sketch = ToSketchArgument(sketch_value);

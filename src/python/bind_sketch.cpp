@@ -21,12 +21,10 @@ py::dict SceneDict(const py::handle& scene_or_camera, std::string* name, std::st
     *base_dir = ".";
     return py::dict(py::reinterpret_borrow<py::dict>(scene_or_camera));  // a shallow copy
   }
-  if (!py::isinstance<py::str>(scene_or_camera) &&
-      !py::isinstance(scene_or_camera, py::module_::import("os").attr("PathLike"))) {
+  if (!IsPathArgument(scene_or_camera)) {
     throw InputError("scene_or_camera: expected a scene or camera file path or a scene dict");
   }
-  const std::string path =
-      py::str(py::module_::import("os").attr("fspath")(scene_or_camera)).cast<std::string>();
+  const std::string path = PathArgument(scene_or_camera);
   *name = path;
   const std::string dir = std::filesystem::path(path).parent_path().string();
   *base_dir = dir.empty() ? "." : dir;
@@ -122,9 +120,8 @@ py::dict Extract(const py::handle& image, const py::object& threshold, bool inve
   options.accept_largest = largest;
   Outline outline;
   std::string source;
-  if (py::isinstance<py::str>(image) ||
-      py::isinstance(image, py::module_::import("os").attr("PathLike"))) {
-    source = py::str(py::module_::import("os").attr("fspath")(image)).cast<std::string>();
+  if (IsPathArgument(image)) {
+    source = PathArgument(image);
     py::gil_scoped_release release;
     outline = ExtractSilhouette(source, options);
   } else {
@@ -200,7 +197,7 @@ Any function that takes a sketch also takes an (N, 2) array or a list of (N_i, 2
       "read_sketch",
       [](const py::object& path, const std::string& depth) {
         SketchArgument sketch;
-        sketch.source = py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>();
+        sketch.source = PathArgument(path);
         const DepthMode mode = ParseDepthMode(depth);
         py::gil_scoped_release release;
         sketch.input = LoadSketchInput(sketch.source, mode);

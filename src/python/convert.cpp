@@ -141,6 +141,15 @@ Eigen::Isometry3d PoseArgument(const py::handle& value, const char* argument) {
   return X;
 }
 
+bool IsPathArgument(const py::handle& value) {
+  return py::isinstance<py::str>(value) ||
+         py::isinstance(value, py::module_::import("os").attr("PathLike"));
+}
+
+std::string PathArgument(const py::handle& value) {
+  return py::str(py::module_::import("os").attr("fspath")(value)).cast<std::string>();
+}
+
 py::array_t<double> RowsArray(const Eigen::Ref<const Eigen::MatrixXd>& columns) {
   py::array_t<double> array({static_cast<py::ssize_t>(columns.cols()),
                              static_cast<py::ssize_t>(columns.rows())});

@@ -37,6 +37,10 @@ Eigen::VectorXd VectorArgument(const py::handle& value, const char* argument);
 // A 4 x 4 rigid transform.
 Eigen::Isometry3d PoseArgument(const py::handle& value, const char* argument);
 
+// Whether a value is a file path (a str or an os.PathLike), and its text (os.fspath).
+bool IsPathArgument(const py::handle& value);
+std::string PathArgument(const py::handle& value);
+
 // The columns of a matrix as an (N, rows) float64 array (a copy the array owns).
 py::array_t<double> RowsArray(const Eigen::Ref<const Eigen::MatrixXd>& columns);
 py::array_t<double> PoseArray(const Eigen::Isometry3d& X);
