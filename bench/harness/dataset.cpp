@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <set>
 #include <sstream>
-#include <utility>
 
 #include "csv.hpp"
 #include "sddt/error.hpp"
@@ -23,9 +22,8 @@ std::string Lower(std::string s) {
   return s;
 }
 
-// (name, path) of the manifest's shapes, in its order: <name>.csv beside it.
-std::vector<std::pair<std::string, std::string>> ManifestEntries(const std::string& dir,
-                                                                 const std::string& manifest) {
+// The manifest's shapes, in its order: <name>.csv beside it.
+std::vector<DatasetFile> ManifestEntries(const std::string& dir, const std::string& manifest) {
   // The one bounded reader (256 MiB, directories and devices named as such).
   std::istringstream in(ReadInputFile(manifest, InputFileKind::kTable));
   std::string line;
@@ -34,7 +32,7 @@ std::vector<std::pair<std::string, std::string>> ManifestEntries(const std::stri
   const auto name_it = std::find(header.begin(), header.end(), "name");
   if (name_it == header.end()) throw InputError(manifest + ":1: no 'name' column in the header");
   const auto name_column = static_cast<std::size_t>(name_it - header.begin());
-  std::vector<std::pair<std::string, std::string>> entries;
+  std::vector<DatasetFile> entries;
   std::set<std::string> seen;
   for (int number = 2; std::getline(in, line); ++number) {
     if (line.empty() || line[0] == '#') continue;
@@ -49,20 +47,20 @@ std::vector<std::pair<std::string, std::string>> ManifestEntries(const std::stri
       throw InputError(manifest + ":" + std::to_string(number) + ": invalid name '" + name + "'");
     if (!seen.insert(name).second)
       throw InputError(manifest + ":" + std::to_string(number) + ": duplicate name '" + name + "'");
-    entries.emplace_back(name, (fs::path(dir) / (name + ".csv")).string());
+    entries.push_back({name, (fs::path(dir) / (name + ".csv")).string()});
   }
   return entries;
 }
 
 // Without a manifest: every outline file (*.csv, *.json) of the folder, by file name, named by
 // its stem.
-std::vector<std::pair<std::string, std::string>> FolderEntries(const std::string& dir) {
+std::vector<DatasetFile> FolderEntries(const std::string& dir) {
   std::error_code error;
   if (!fs::is_directory(dir, error)) {
     throw InputError(dir + ": no such dataset directory (expected a directory with manifest.csv "
                      "or outline files <name>.csv / <name>.json)");
   }
-  std::vector<std::pair<std::string, std::string>> entries;
+  std::vector<DatasetFile> entries;
   for (const fs::directory_entry& entry : fs::directory_iterator(dir, error)) {
     const fs::path& path = entry.path();
     const std::string extension = Lower(path.extension().string());
@@ -70,15 +68,15 @@ std::vector<std::pair<std::string, std::string>> FolderEntries(const std::string
       continue;
     std::error_code file_error;
     if (!entry.is_regular_file(file_error)) continue;
-    entries.emplace_back(path.stem().string(), path.string());
+    entries.push_back({path.stem().string(), path.string()});
   }
   if (error) throw InputError(dir + ": cannot list the directory: " + error.message());
   std::sort(entries.begin(), entries.end(),
-            [](const auto& a, const auto& b) { return a.second < b.second; });
+            [](const DatasetFile& a, const DatasetFile& b) { return a.path < b.path; });
   for (std::size_t i = 1; i < entries.size(); ++i) {
-    if (entries[i].first == entries[i - 1].first) {
-      throw InputError(dir + ": two outline files are named '" + entries[i].first + "' (" +
-                       entries[i - 1].second + ", " + entries[i].second +
+    if (entries[i].name == entries[i - 1].name) {
+      throw InputError(dir + ": two outline files are named '" + entries[i].name + "' (" +
+                       entries[i - 1].path + ", " + entries[i].path +
                        "); keep one, or list the shapes in a manifest.csv");
     }
   }
@@ -107,16 +105,17 @@ std::vector<DatasetFile> ListDataset(const std::string& dir, const std::vector<s
   std::error_code error;
   const bool has_manifest = fs::exists(fs::symlink_status(manifest, error));
   const std::string listing = has_manifest ? manifest : dir + " (its outline files, no manifest)";
-  const std::vector<std::pair<std::string, std::string>> entries =
+  const std::vector<DatasetFile> entries =
       has_manifest ? ManifestEntries(dir, manifest) : FolderEntries(dir);
   std::vector<DatasetFile> files;
-  for (const auto& [name, path] : entries) {
-    if (only.empty() || std::find(only.begin(), only.end(), name) != only.end())
-      files.push_back({name, path});
+  for (const DatasetFile& entry : entries) {
+    if (only.empty() || std::find(only.begin(), only.end(), entry.name) != only.end())
+      files.push_back(entry);
   }
   for (const auto& name : only) {
-    const bool listed = std::any_of(entries.begin(), entries.end(),
-                                    [&name](const auto& entry) { return entry.first == name; });
+    const bool listed = std::any_of(entries.begin(), entries.end(), [&name](const DatasetFile& e) {
+      return e.name == name;
+    });
     if (!listed) throw InputError("--shapes: '" + name + "' is not in " + listing);
   }
   if (files.empty()) throw InputError(listing + ": no shapes to run");
