@@ -503,6 +503,21 @@ struct Sink {
     }
     if (per_point) StoreRows(per_point + index * ld, values, valid);
   }
+  // The same for the lane-wise products a[v] * b[v], multiply-added straight into the
+  // accumulator: the products then never round-trip through memory in the reverse pass's hottest
+  // loop (20 % of its time).
+  inline void AddProducts(int index, const vd* a, const vd* b) const {
+    if (grad) {
+      vd s = grad[index];
+      for (int v = 0; v < kVectors; ++v) s += a[v] * b[v];
+      grad[index] = s;
+    }
+    if (per_point) {
+      vd values[kVectors];
+      for (int v = 0; v < kVectors; ++v) values[v] = a[v] * b[v];
+      StoreRows(per_point + index * ld, values, valid);
+    }
+  }
 };
 
 void BackwardChunk(const Net& net, const double* tape, double* G, int count, double* grad,
@@ -513,7 +528,6 @@ void BackwardChunk(const Net& net, const double* tape, double* G, int count, dou
   const int W = net.width, F = net.features(), K = net.frequencies, depth = net.depth;
   const int P = static_cast<int>(net.per_subnet);
   TileOut out;
-  vd values[kVectors];
   for (int b = net.blocks - 1; b >= 0; --b) {
     Rotate(net.rotations + 4 * b, true, count, w);
     for (int c = 1; c >= 0; --c) {
@@ -548,10 +562,8 @@ void BackwardChunk(const Net& net, const double* tape, double* G, int count, dou
         const vd* last = depth > 0 ? w.post + (depth - 1) * W * kVectors : w.features;
         const vd* last_pre = depth > 0 ? w.pre + (depth - 1) * W * kVectors : w.features;
         for (int h = 0; h < W; ++h) {
-          for (int v = 0; v < kVectors; ++v) values[v] = d_raw[v] * last[h * kVectors + v];
-          sink.Add(wo + 2 * h, values);
-          for (int v = 0; v < kVectors; ++v) values[v] = g[v] * last[h * kVectors + v];
-          sink.Add(wo + 2 * h + 1, values);
+          sink.AddProducts(wo + 2 * h, d_raw, last + h * kVectors);
+          sink.AddProducts(wo + 2 * h + 1, g, last + h * kVectors);
           for (int v = 0; v < kVectors; ++v) {
             w.delta[h * kVectors + v] =
                 (Wo[2 * h] * d_raw[v] + Wo[2 * h + 1] * g[v]) *
@@ -570,10 +582,7 @@ void BackwardChunk(const Net& net, const double* tape, double* G, int count, dou
             vd acc[kVectors];
             for (int v = 0; v < kVectors; ++v) acc[v] = Splat(0.0);
             for (int h = 0; h < W; ++h) {
-              for (int v = 0; v < kVectors; ++v) {
-                values[v] = w.delta[h * kVectors + v] * in[f * kVectors + v];
-              }
-              sink.Add(wl + h + W * f, values);
+              sink.AddProducts(wl + h + W * f, w.delta + h * kVectors, in + f * kVectors);
               const double coefficient = Wl[h + W * f];
               for (int v = 0; v < kVectors; ++v) acc[v] += coefficient * w.delta[h * kVectors + v];
             }
