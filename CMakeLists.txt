@@ -44,6 +44,7 @@ endif()
 #   sddt            src/cli/     the command-line program
 #   sddt-bench      bench/harness/  the experiment harness behind `sddt bench`
 #   sddt._sddt      src/python/  the Python package `sddt` (pybind11), SDDT_WITH_PYTHON
+include(GNUInstallDirs)  # before the rooms: geometry records where its codecs module installs
 add_subdirectory(src/core)
 add_subdirectory(geometry)
 add_subdirectory(solvers)
@@ -71,12 +72,12 @@ endif()
 # Install rules and an exported package: find_package(sddt) then link sddt::core (a controller),
 # sddt::geometry, sddt::fit, sddt::viz, sddt::robot or the umbrella sddt::sddt. The headers of every room
 # install into one include/sddt/.
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS sddt_core sddt_geometry sddt_fit sddt_viz sddt_robot sddt EXPORT sddtTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS sddt_cli sddt_bench_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS sddt_codecs LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})  # loaded at run time
 foreach(room core geometry fit viz robot)
   install(DIRECTORY include/${room}/sddt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()

@@ -9,9 +9,9 @@
 #include <string>
 
 #include <opencv2/core/utils/logger.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
+#include <opencv2/imgcodecs.hpp>  // the IMREAD_* flags only: the codecs run in the module
 
+#include "codecs.hpp"
 #include "sddt/error.hpp"
 #include "sddt/input_file.hpp"
 
@@ -181,23 +181,25 @@ cv::Mat ReadImageFile(const std::string& path, ImageChannels channels) {
   const int flags = channels == ImageChannels::kBgr ? cv::IMREAD_COLOR : cv::IMREAD_UNCHANGED;
   cv::Mat image;
   std::string codec_message;
-  try {
+  const CodecTable& codecs = Codecs();
+  std::string decode_error;
+  bool decoded = false;
+  {
     const QuietOpenCv quiet;
     CaptureStderr capture_stderr;
     // Decoded from the bytes already read (one bounded read; no second open by OpenCV).
-    const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
-    image = cv::imdecode(buffer, flags);
-    if (image.empty() && header.format == "GIF") {
-      // OpenCV 4.6's imgcodecs has no GIF decoder; FFmpeg's (not GStreamer, which would treat any
-      // path as a pipeline) reads the first frame.
-      cv::VideoCapture capture(path, cv::CAP_FFMPEG);
-      if (capture.isOpened()) capture.read(image);
+    decoded = codecs.decode(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(),
+                            flags, &image, &decode_error);
+    if (decoded && image.empty() && header.format == "GIF") {
+      // OpenCV 4.6's imgcodecs has no GIF decoder; FFmpeg's reads the first frame.
+      decoded = codecs.first_gif_frame(path.c_str(), &image, &decode_error);
     }
     codec_message = capture_stderr.Finish();
-  } catch (const cv::Exception& e) {
+  }
+  if (!decoded) {
     throw InputError(path + ": cannot decode the " +
                      (header.format.empty() ? std::string("image") : header.format + " image") +
-                     ": " + e.err);
+                     ": " + decode_error);
   }
   if (image.empty()) {
     if (header.format.empty()) {

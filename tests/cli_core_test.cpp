@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
@@ -15,6 +16,8 @@
 #include "testing/cli.hpp"
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "sddt/model.hpp"
 #include "sddt/policy.hpp"
@@ -111,6 +114,40 @@ TEST_F(CliCore, InitInfoRolloutCycle) {
   for (const auto& entry : fs::directory_iterator(dir_)) {
     EXPECT_EQ(entry.path().string().find(".tmp"), std::string::npos) << entry.path();
   }
+}
+
+// OpenCV's image codecs (imgcodecs, videoio: about 200 libraries with FFmpeg and GDAL) are loaded
+// only when an image is read or written: a command on a sketch file starts without them, one on an
+// image loads geometry's codecs module and decodes it. The loader's own log (LD_DEBUG=files)
+// names every object it opens.
+TEST_F(CliCore, StartsWithoutTheImageCodecsAndLoadsThemForAnImage) {
+  const std::string csv = Path("circle.csv");
+  {
+    std::ofstream out(csv);
+    out << "x,y\n";
+    for (int k = 0; k < 64; ++k) {
+      const double a = 2 * 3.14159265358979 * k / 64;
+      out << 100 + 50 * std::cos(a) << "," << 100 + 50 * std::sin(a) << "\n";
+    }
+  }
+  const Result sketch = Run("validate '" + csv + "'", "LD_DEBUG=files");
+  ASSERT_EQ(sketch.code, 0) << sketch.out << sketch.err;
+  EXPECT_EQ(sketch.err.find("libopencv_imgcodecs"), std::string::npos);
+  EXPECT_EQ(sketch.err.find("libopencv_videoio"), std::string::npos);
+  EXPECT_EQ(sketch.err.find("libsddt_codecs"), std::string::npos);
+
+  cv::Mat image(200, 200, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::circle(image, {100, 100}, 60, cv::Scalar(0, 0, 0), cv::FILLED);
+  const std::string png = Path("disc.png");
+  ASSERT_TRUE(cv::imwrite(png, image));
+  const Result read = Run("validate '" + png + "' --json", "LD_DEBUG=files");
+  ASSERT_EQ(read.code, 0) << read.err;
+  EXPECT_NE(read.err.find("libsddt_codecs.so"), std::string::npos);
+  EXPECT_NE(read.err.find("libopencv_imgcodecs"), std::string::npos);
+  const nlohmann::json report = nlohmann::json::parse(read.out);
+  EXPECT_TRUE(report["admissible"].get<bool>()) << read.out;
+  // The disc's outline, about 2 pi 60 long (its pixel staircase adds about 5 %).
+  EXPECT_NEAR(report["perimeter"].get<double>(), 2 * 3.14159265358979 * 60, 30.0) << read.out;
 }
 
 TEST_F(CliCore, WorldStartsGoThroughTheSurfaceFrame) {

@@ -3,7 +3,7 @@
 set(SDDT_VIZ_SOURCES
   axes.cpp figure_trajectories.cpp figures_surface.cpp image_io.cpp info_panel.cpp overlay.cpp
   plot.cpp figure_robot.cpp)
-set(SDDT_VIZ_OPENCV opencv_core opencv_imgproc opencv_imgcodecs)
+set(SDDT_VIZ_OPENCV opencv_core opencv_imgproc)  # image files: geometry's codecs module
 if(SDDT_WITH_GUI)
   list(APPEND SDDT_VIZ_SOURCES plot_window.cpp)
   list(APPEND SDDT_VIZ_OPENCV opencv_highgui)

@@ -5,9 +5,9 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "codecs.hpp"
 #include "image_read.hpp"
 #include "plot_internal.hpp"
 #include "sddt/atomic_file.hpp"
@@ -62,12 +62,12 @@ void WriteImage(const Image& image, const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   if (ext.empty()) ext = ".png";
   std::vector<unsigned char> bytes;
-  try {
-    if (!cv::imencode(ext, plot_internal::ToMat(image), bytes))
-      throw InputError(path + ": OpenCV cannot encode an image as '" + ext + "'");
-  } catch (const cv::Exception& e) {
-    throw InputError(path + ": cannot encode the image as '" + ext + "' (" + e.what() + ")");
-  }
+  const cv::Mat mat = plot_internal::ToMat(image);
+  bool encoded = false;
+  std::string error;
+  if (!geometry_internal::Codecs().encode(ext.c_str(), &mat, &bytes, &encoded, &error))
+    throw InputError(path + ": cannot encode the image as '" + ext + "' (" + error + ")");
+  if (!encoded) throw InputError(path + ": OpenCV cannot encode an image as '" + ext + "'");
   WriteFileAtomically(path, std::string(bytes.begin(), bytes.end()));
 }
 

@@ -1,0 +1,82 @@
+// Loads libsddt_codecs.so on first use: see internal/codecs.hpp.
+#include "codecs.hpp"
+
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "sddt/error.hpp"
+
+#ifndef SDDT_CODECS_INSTALLED_PATH
+#error "codecs.cpp needs SDDT_CODECS_INSTALLED_PATH (the module's path in the install tree)"
+#endif
+
+namespace sddt::geometry_internal {
+namespace {
+
+constexpr const char* kModuleFile = "libsddt_codecs.so";
+
+// Where to look: beside the object this code is linked into (libsddt_geometry in the build and
+// install trees; the executable when linked statically, hence also ../lib), then the install
+// tree's library directory, then the loader's own search (LD_LIBRARY_PATH, the cache).
+std::vector<std::string> Candidates() {
+  std::vector<std::string> paths;
+  static const int anchor = 0;
+  Dl_info info;
+  if (::dladdr(&anchor, &info) != 0 && info.dli_fname != nullptr && info.dli_fname[0] != '\0') {
+    const std::filesystem::path dir = std::filesystem::path(info.dli_fname).parent_path();
+    paths.push_back((dir / kModuleFile).string());
+    paths.push_back((dir.parent_path() / "lib" / kModuleFile).string());
+  }
+  paths.push_back(SDDT_CODECS_INSTALLED_PATH);
+  std::vector<std::string> unique;
+  for (const std::string& path : paths) {
+    const std::string normal = std::filesystem::path(path).lexically_normal().string();
+    if (std::find(unique.begin(), unique.end(), normal) == unique.end()) unique.push_back(normal);
+  }
+  unique.push_back(kModuleFile);
+  return unique;
+}
+
+const CodecTable* Load(std::string* why) {
+  for (const std::string& path : Candidates()) {
+    const bool bare = path.find('/') == std::string::npos;
+    if (!bare && !std::filesystem::exists(path)) {
+      *why += "\n  " + path + ": no such file";
+      continue;
+    }
+    void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (handle == nullptr) {
+      const char* message = ::dlerror();
+      *why += "\n  " + path + ": " + (message != nullptr ? message : "cannot be loaded");
+      continue;
+    }
+    using TableFunction = const CodecTable* (*)();
+    const auto table_function =
+        reinterpret_cast<TableFunction>(::dlsym(handle, "sddt_codecs_table_v1"));
+    if (table_function == nullptr) {
+      *why += "\n  " + path + ": has no sddt_codecs_table_v1 (not this version's module)";
+      continue;
+    }
+    return table_function();  // the handle stays open for the process's lifetime
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+const CodecTable& Codecs() {
+  static std::string why;
+  static const CodecTable* const table = Load(&why);
+  if (table == nullptr) {
+    throw Error(std::string("cannot read or write image files: OpenCV's codecs module ") +
+                kModuleFile + " could not be loaded (reinstall sddt, or set LD_LIBRARY_PATH to "
+                "its library directory). Tried:" + why);
+  }
+  return *table;
+}
+
+}  // namespace sddt::geometry_internal
