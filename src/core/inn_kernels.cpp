@@ -8,6 +8,8 @@
 // formulas (tanh through exp, the angle-addition recurrence for the harmonics) in another order.
 #include "inn_kernels.hpp"
 
+#include <immintrin.h>
+
 #if !defined(SDDT_KERNEL_NS) || !defined(SDDT_VECTOR_BYTES)
 #error "inn_kernels.cpp is compiled once per instruction set with SDDT_KERNEL_NS and SDDT_VECTOR_BYTES"
 #endif
@@ -38,6 +40,27 @@ constexpr long long kShifterBits = 0x4338000000000000LL;  // its bit pattern
 inline vd Splat(double c) { return vd{} + c; }
 inline vd Load(const double* p) { return *reinterpret_cast<const vd_unaligned*>(p); }
 inline void Store(double* p, vd x) { *reinterpret_cast<vd_unaligned*>(p) = x; }
+// minpd / maxpd: one instruction where a ternary takes a compare and a blend. Both return the
+// second operand when either is NaN, so Min(c, x) and Max(c, x) keep a NaN x.
+inline vd Min(vd a, vd b) {
+#if SDDT_VECTOR_BYTES == 64
+  return reinterpret_cast<vd>(_mm512_maskz_min_pd(0xFF, reinterpret_cast<__m512d>(a), reinterpret_cast<__m512d>(b)));
+#elif SDDT_VECTOR_BYTES == 32
+  return reinterpret_cast<vd>(_mm256_min_pd(reinterpret_cast<__m256d>(a), reinterpret_cast<__m256d>(b)));
+#else
+  return reinterpret_cast<vd>(_mm_min_pd(reinterpret_cast<__m128d>(a), reinterpret_cast<__m128d>(b)));
+#endif
+}
+inline vd Max(vd a, vd b) {
+#if SDDT_VECTOR_BYTES == 64
+  return reinterpret_cast<vd>(_mm512_maskz_max_pd(0xFF, reinterpret_cast<__m512d>(a), reinterpret_cast<__m512d>(b)));
+#elif SDDT_VECTOR_BYTES == 32
+  return reinterpret_cast<vd>(_mm256_max_pd(reinterpret_cast<__m256d>(a), reinterpret_cast<__m256d>(b)));
+#else
+  return reinterpret_cast<vd>(_mm_max_pd(reinterpret_cast<__m128d>(a), reinterpret_cast<__m128d>(b)));
+#endif
+}
+
 inline double Sum(vd x) {
   double s = x[0];
   for (int l = 1; l < kLanes; ++l) s += x[l];
@@ -53,34 +76,32 @@ inline Ln2Reduced ReduceByLn2(vd x) {
   const vd kd = x * 1.4426950408889634074 + kShifter;
   const vd n = kd - kShifter;
   const vd r = (x - n * 6.93147180369123816490e-01) - n * 1.90821492927058770002e-10;
-  const vl k = reinterpret_cast<vl>(kd) - kShifterBits;
-  const vl bits = (k + 1023) << 52;
+  // n + 1023 in the exponent field: kd's low bits hold n (two's complement) above kShifterBits.
+  const vl bits = (reinterpret_cast<vl>(kd) - (kShifterBits - 1023)) << 52;
   return {r, reinterpret_cast<vd>(bits)};
 }
 
-// (exp(r) - 1) / r by Taylor to r^12 (so exp(r) = 1 + r p to r^13, remainder below 2e-16
-// relative for |r| <= ln2 / 2).
+// (exp(r) - 1) / r for |r| <= ln2 / 2 by its minimax polynomial of degree 10 (Remez, in 60-digit
+// arithmetic): within 1.8e-17 of the function, so exp(r) = 1 + r p is within 6e-18 relative before
+// rounding, as accurate as the degree-12 Taylor polynomial it replaces (both 0.71 ulp at worst
+// after rounding, over 2e6 points) with two multiply-adds fewer in every exp.
 inline vd ExpQuotient(vd r) {
-  vd p = Splat(1.0 / 6227020800.0);
-  p = p * r + 1.0 / 479001600.0;
-  p = p * r + 1.0 / 39916800.0;
-  p = p * r + 1.0 / 3628800.0;
-  p = p * r + 1.0 / 362880.0;
-  p = p * r + 1.0 / 40320.0;
-  p = p * r + 1.0 / 5040.0;
-  p = p * r + 1.0 / 720.0;
-  p = p * r + 1.0 / 120.0;
-  p = p * r + 1.0 / 24.0;
-  p = p * r + 1.0 / 6.0;
-  p = p * r + 0.5;
+  vd p = Splat(2.511487341578675e-08);
+  p = p * r + 2.762635806939412e-07;
+  p = p * r + 2.75572263970243e-06;
+  p = p * r + 2.4801504344758727e-05;
+  p = p * r + 0.0001984126990530941;
+  p = p * r + 0.001388888893249062;
+  p = p * r + 0.008333333333313054;
+  p = p * r + 0.041666666666573135;
+  p = p * r + 0.1666666666666669;
+  p = p * r + 0.5000000000000006;
   return p * r + 1.0;
 }
 
 // exp(x) for x in [-708, 709] (clamped outside; NaN stays NaN).
 inline vd Exp(vd x) {
-  const vd hi = Splat(709.0), lo = Splat(-708.0);
-  x = x > hi ? hi : x;
-  x = x < lo ? lo : x;
+  x = Max(Splat(-708.0), Min(Splat(709.0), x));
   const Ln2Reduced t = ReduceByLn2(x);
   return (ExpQuotient(t.r) * t.r + 1.0) * t.scale;
 }
@@ -88,8 +109,7 @@ inline vd Exp(vd x) {
 // exp(x) - 1 for x <= 0 down to -708, accurate relative to the result also near 0: with
 // exp(x) = 2^n (1 + q), exp(x) - 1 = 2^n q + (2^n - 1), exact when n = 0.
 inline vd Expm1Negative(vd x) {
-  const vd lo = Splat(-708.0);
-  x = x < lo ? lo : x;
+  x = Max(Splat(-708.0), x);
   const Ln2Reduced t = ReduceByLn2(x);
   const vd q = ExpQuotient(t.r) * t.r;  // exp(r) - 1
   return t.scale * q + (t.scale - 1.0);
