@@ -37,9 +37,9 @@ endif()
 # One build target per room; each sees only the public headers of the targets it links, so a
 # layering violation fails to build (README.md, "Architecture"):
 #   sddt::core      src/core/    include/core/sddt/      Eigen, Boost.Odeint, nlohmann-json
-#   sddt::geometry  geometry/    include/geometry/sddt/  core + CGAL, OpenCV (no highgui)
+#   sddt::geometry  geometry/    include/geometry/sddt/  core + CGAL, OpenCV (codecs: a module)
 #   sddt::fit       solvers/     include/fit/sddt/       geometry + one static target per backend
-#   sddt::viz       src/viz/     include/viz/sddt/       fit + OpenCV imgcodecs (highgui: GUI)
+#   sddt::viz       src/viz/     include/viz/sddt/       fit + OpenCV imgproc (highgui: GUI)
 #   sddt::robot     src/robot/   include/robot/sddt/     core + KDL, kdl_parser, urdfdom (private)
 #   sddt            src/cli/     the command-line program
 #   sddt-bench      bench/harness/  the experiment harness behind `sddt bench`

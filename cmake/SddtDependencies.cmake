@@ -25,8 +25,9 @@ if(SDDT_WITH_NLOPT)
 endif()
 sddt_find_config(nlohmann_json nlohmann-json3-dev 3.2)
 sddt_find_config(CLI11 libcli11-dev)
-# geometry: core imgproc calib3d, and imgcodecs videoio to read silhouette images; viz: highgui
-# only for the interactive sketch window (SDDT_WITH_GUI).
+# geometry: core imgproc calib3d, and imgcodecs videoio to read and write images (only in its
+# codecs module, libsddt_codecs.so, loaded on first use); viz: highgui only for the interactive
+# sketch window (SDDT_WITH_GUI).
 set(SDDT_OPENCV_COMPONENTS core imgproc imgcodecs videoio calib3d)
 if(SDDT_WITH_GUI)
   list(APPEND SDDT_OPENCV_COMPONENTS highgui)

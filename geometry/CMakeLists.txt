@@ -13,7 +13,7 @@ target_include_directories(sddt_geometry PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/int
 target_compile_definitions(sddt_geometry PRIVATE
   SDDT_CODECS_INSTALLED_PATH="${CMAKE_INSTALL_FULL_LIBDIR}/libsddt_codecs.so")
 
-# libsddt_codecs.so: OpenCV's imgcodecs and videoio (about 300 libraries with FFmpeg and GDAL),
+# libsddt_codecs.so: OpenCV's imgcodecs and videoio (about 200 libraries with FFmpeg and GDAL),
 # dlopen'ed by codecs.cpp when an image is first read or written, so the other commands start
 # without them (internal/codecs.hpp). Built beside libsddt_geometry, installed beside it.
 add_library(sddt_codecs MODULE codecs/codecs_module.cpp)

@@ -19,17 +19,15 @@ namespace {
 
 constexpr const char* kModuleFile = "libsddt_codecs.so";
 
-// Where to look: beside the object this code is linked into (libsddt_geometry in the build and
-// install trees; the executable when linked statically, hence also ../lib), then the install
-// tree's library directory, then the loader's own search (LD_LIBRARY_PATH, the cache).
+// Where to look: beside the library this code is in (libsddt_geometry, in the build tree and
+// the install tree alike), then the install tree's library directory, then the loader's own
+// search (LD_LIBRARY_PATH, the cache).
 std::vector<std::string> Candidates() {
   std::vector<std::string> paths;
   static const int anchor = 0;
   Dl_info info;
-  if (::dladdr(&anchor, &info) != 0 && info.dli_fname != nullptr && info.dli_fname[0] != '\0') {
-    const std::filesystem::path dir = std::filesystem::path(info.dli_fname).parent_path();
-    paths.push_back((dir / kModuleFile).string());
-    paths.push_back((dir.parent_path() / "lib" / kModuleFile).string());
+  if (::dladdr(&anchor, &info) != 0 && info.dli_fname != nullptr && info.dli_fname[0] == '/') {
+    paths.push_back((std::filesystem::path(info.dli_fname).parent_path() / kModuleFile).string());
   }
   paths.push_back(SDDT_CODECS_INSTALLED_PATH);
   std::vector<std::string> unique;
@@ -44,8 +42,9 @@ std::vector<std::string> Candidates() {
 const CodecTable* Load(std::string* why) {
   for (const std::string& path : Candidates()) {
     const bool bare = path.find('/') == std::string::npos;
-    if (!bare && !std::filesystem::exists(path)) {
-      *why += "\n  " + path + ": no such file";
+    std::error_code error;
+    if (!bare && !std::filesystem::exists(path, error)) {
+      *why += "\n  " + path + ": " + (error ? error.message() : std::string("no such file"));
       continue;
     }
     void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
@@ -57,11 +56,14 @@ const CodecTable* Load(std::string* why) {
     using TableFunction = const CodecTable* (*)();
     const auto table_function =
         reinterpret_cast<TableFunction>(::dlsym(handle, "sddt_codecs_table_v1"));
-    if (table_function == nullptr) {
-      *why += "\n  " + path + ": has no sddt_codecs_table_v1 (not this version's module)";
+    const CodecTable* table = table_function != nullptr ? table_function() : nullptr;
+    if (table == nullptr || table->abi_version != kCodecAbiVersion ||
+        table->table_size != sizeof(CodecTable)) {
+      *why += "\n  " + path + ": not this sddt's module (another version's table)";
+      ::dlclose(handle);
       continue;
     }
-    return table_function();  // the handle stays open for the process's lifetime
+    return table;  // the handle stays open for the process's lifetime
   }
   return nullptr;
 }
@@ -73,8 +75,8 @@ const CodecTable& Codecs() {
   static const CodecTable* const table = Load(&why);
   if (table == nullptr) {
     throw Error(std::string("cannot read or write image files: OpenCV's codecs module ") +
-                kModuleFile + " could not be loaded (reinstall sddt, or set LD_LIBRARY_PATH to "
-                "its library directory). Tried:" + why);
+                kModuleFile + " could not be loaded (build the target sddt_codecs, or reinstall "
+                "sddt, or set LD_LIBRARY_PATH to its library directory). Tried:" + why);
   }
   return *table;
 }

@@ -117,18 +117,38 @@ TEST(Floquet, RejectsBadOptions) {
 // A fuzzed model whose variational equation stays finite over one coarse period while the
 // eigenvalues of its monodromy matrix overflow: before, the report held NaN multipliers; now it
 // is an error that says what overflowed.
+// A fuzzer's model whose monodromy matrix reaches about 1e20 or overflows, depending on the last
+// bits of the arithmetic (the instruction set the kernels run, their exp polynomial): whichever it
+// does, never NaN. Either an sddt::Error naming the overflow, or a report whose every number is
+// finite and which is not consistent. Scaled up, the same network's flow overflows whatever the
+// rounding: an error, never a report.
 TEST(Floquet, OverflowingMultipliersAreAnErrorNotNaN) {
-  const Policy policy(LoadModel(std::string(SDDT_SOURCE_DIR) +
-                                "/tests/fuzz/regressions/model/"
-                                "floquet-monodromy-overflows-to-nan-eigenvalues.json"));
+  Model model = LoadModel(std::string(SDDT_SOURCE_DIR) +
+                          "/tests/fuzz/regressions/model/"
+                          "floquet-monodromy-overflows-to-nan-eigenvalues.json");
   FloquetOptions options;
   options.steps_per_period = 64;
   try {
-    const FloquetReport report = ComputeFloquet(policy, 1e-4, options);
-    ADD_FAILURE() << "expected sddt::Error, got\n" << report.ToText();
+    const FloquetReport report = ComputeFloquet(Policy(model), 1e-4, options);
+    EXPECT_TRUE(report.numerical.allFinite()) << report.ToText();
+    EXPECT_TRUE(report.numerical_exponents.allFinite()) << report.ToText();
+    EXPECT_TRUE(std::isfinite(report.max_abs_error) && std::isfinite(report.max_exponent_error) &&
+                std::isfinite(report.closure_error))
+        << report.ToText();
+    EXPECT_FALSE(report.consistent) << report.ToText();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("Floquet: the multipliers overflow"), std::string::npos)
         << e.what();
+  }
+  const Eigen::VectorXd fuzzed = model.parameters;
+  for (double scale : {1.25, 2.0}) {
+    model.parameters = scale * fuzzed;
+    try {
+      const FloquetReport report = ComputeFloquet(Policy(model), 1e-4, options);
+      ADD_FAILURE() << "scale " << scale << ": expected sddt::Error, got\n" << report.ToText();
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("non-finite"), std::string::npos) << e.what();
+    }
   }
 }
 

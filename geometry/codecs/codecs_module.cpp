@@ -46,6 +46,8 @@ bool Encode(const char* ext, const cv::Mat* image, std::vector<unsigned char>* b
 
 extern "C" __attribute__((visibility("default"))) const sddt::geometry_internal::CodecTable*
 sddt_codecs_table_v1() {
-  static const sddt::geometry_internal::CodecTable table{&Decode, &FirstGifFrame, &Encode};
+  static const sddt::geometry_internal::CodecTable table{
+      sddt::geometry_internal::kCodecAbiVersion, sizeof(sddt::geometry_internal::CodecTable),
+      &Decode, &FirstGifFrame, &Encode};
   return &table;
 }

@@ -475,10 +475,9 @@ const inn_kernels::Table* ActiveTable(const InnArchitecture& a, InnKernels kerne
   return a.width <= kMaxKernelWidth ? KernelTable(kernels) : nullptr;
 }
 
-// The best kernels for a fast tape made before a network switched to the reference.
-const inn_kernels::Table& TapeTable(const InnArchitecture& a, InnKernels kernels) {
-  const inn_kernels::Table* table = ActiveTable(a, kernels);
-  return table ? *table : *KernelTable(InnKernels::kAuto);
+// The kernels a choice runs (kAuto resolved), for a tape to record.
+InnKernels Resolved(InnKernels kernels) {
+  return kernels == InnKernels::kAuto ? BestInnKernels() : kernels;
 }
 
 }  // namespace
@@ -559,6 +558,7 @@ void CouplingInn::ForwardFast(Eigen::Matrix2Xd& v, InnTape* tape) const {
                         per_chunk);
     tape->num_points = static_cast<int>(m);
     tape->fast = true;
+    tape->kernels = Resolved(kernels_);
   }
   RunKernelChunks(table, net, threads_, m,
                   [&](Eigen::Index c, Eigen::Index first, int count, double* scratch) {
@@ -609,7 +609,9 @@ Eigen::Matrix2Xd CouplingInn::JacobianVectorProduct(
 
 void CouplingInn::BackwardFast(const InnTape& tape, Eigen::Matrix2Xd& G,
                                Eigen::VectorXd* grad_theta, Eigen::MatrixXd* per_point) const {
-  const inn_kernels::Table& table = TapeTable(architecture_, kernels_);
+  // The kernels that made the tape, even when this network has been switched since (to the
+  // reference or another instruction set): the subnets recomputed here must match them.
+  const inn_kernels::Table& table = *KernelTable(tape.kernels);
   const inn_kernels::Net net = KernelNet();
   const Eigen::Index m = G.cols();
   const Eigen::Index chunks = (m + inn_kernels::kChunk - 1) / inn_kernels::kChunk;

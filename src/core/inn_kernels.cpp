@@ -41,25 +41,36 @@ inline vd Splat(double c) { return vd{} + c; }
 inline vd Load(const double* p) { return *reinterpret_cast<const vd_unaligned*>(p); }
 inline void Store(double* p, vd x) { *reinterpret_cast<vd_unaligned*>(p) = x; }
 // minpd / maxpd: one instruction where a ternary takes a compare and a blend. Both return the
-// second operand when either is NaN, so Min(c, x) and Max(c, x) keep a NaN x.
-inline vd Min(vd a, vd b) {
+// second operand when either is NaN, so Min(c, x) and Max(c, x) keep a NaN x. (The zero-masking
+// AVX-512 forms with a full mask are the plain instruction; GCC 12's unmasked ones warn.)
+// MulAdd: a * b + c, one rounding where the set has FMA, whatever the compiler contracts.
 #if SDDT_VECTOR_BYTES == 64
-  return reinterpret_cast<vd>(_mm512_maskz_min_pd(0xFF, reinterpret_cast<__m512d>(a), reinterpret_cast<__m512d>(b)));
-#elif SDDT_VECTOR_BYTES == 32
-  return reinterpret_cast<vd>(_mm256_min_pd(reinterpret_cast<__m256d>(a), reinterpret_cast<__m256d>(b)));
-#else
-  return reinterpret_cast<vd>(_mm_min_pd(reinterpret_cast<__m128d>(a), reinterpret_cast<__m128d>(b)));
-#endif
+typedef __m512d vd_native;
+inline vd_native Native(vd x) { return reinterpret_cast<vd_native>(x); }
+inline vd Min(vd a, vd b) {
+  return reinterpret_cast<vd>(_mm512_maskz_min_pd(0xFF, Native(a), Native(b)));
 }
 inline vd Max(vd a, vd b) {
-#if SDDT_VECTOR_BYTES == 64
-  return reinterpret_cast<vd>(_mm512_maskz_max_pd(0xFF, reinterpret_cast<__m512d>(a), reinterpret_cast<__m512d>(b)));
-#elif SDDT_VECTOR_BYTES == 32
-  return reinterpret_cast<vd>(_mm256_max_pd(reinterpret_cast<__m256d>(a), reinterpret_cast<__m256d>(b)));
-#else
-  return reinterpret_cast<vd>(_mm_max_pd(reinterpret_cast<__m128d>(a), reinterpret_cast<__m128d>(b)));
-#endif
+  return reinterpret_cast<vd>(_mm512_maskz_max_pd(0xFF, Native(a), Native(b)));
 }
+inline vd MulAdd(vd a, vd b, vd c) {
+  return reinterpret_cast<vd>(_mm512_fmadd_pd(Native(a), Native(b), Native(c)));
+}
+#elif SDDT_VECTOR_BYTES == 32
+typedef __m256d vd_native;
+inline vd_native Native(vd x) { return reinterpret_cast<vd_native>(x); }
+inline vd Min(vd a, vd b) { return reinterpret_cast<vd>(_mm256_min_pd(Native(a), Native(b))); }
+inline vd Max(vd a, vd b) { return reinterpret_cast<vd>(_mm256_max_pd(Native(a), Native(b))); }
+inline vd MulAdd(vd a, vd b, vd c) {
+  return reinterpret_cast<vd>(_mm256_fmadd_pd(Native(a), Native(b), Native(c)));
+}
+#else
+typedef __m128d vd_native;
+inline vd_native Native(vd x) { return reinterpret_cast<vd_native>(x); }
+inline vd Min(vd a, vd b) { return reinterpret_cast<vd>(_mm_min_pd(Native(a), Native(b))); }
+inline vd Max(vd a, vd b) { return reinterpret_cast<vd>(_mm_max_pd(Native(a), Native(b))); }
+inline vd MulAdd(vd a, vd b, vd c) { return a * b + c; }  // no FMA in the baseline set
+#endif
 
 inline double Sum(vd x) {
   double s = x[0];
@@ -82,9 +93,10 @@ inline Ln2Reduced ReduceByLn2(vd x) {
 }
 
 // (exp(r) - 1) / r for |r| <= ln2 / 2 by its minimax polynomial of degree 10 (Remez, in 60-digit
-// arithmetic): within 1.8e-17 of the function, so exp(r) = 1 + r p is within 6e-18 relative before
-// rounding, as accurate as the degree-12 Taylor polynomial it replaces (both 0.71 ulp at worst
-// after rounding, over 2e6 points) with two multiply-adds fewer in every exp.
+// arithmetic): with its coefficients rounded to double, within 2.1e-17 of the function, so
+// exp(r) = 1 + r p is within 1.0e-17 relative before rounding, as accurate as the degree-12 Taylor
+// polynomial it replaces (both 0.71 ulp at worst after rounding, over 2e6 points) with two
+// multiply-adds fewer in every exp.
 inline vd ExpQuotient(vd r) {
   vd p = Splat(2.511487341578675e-08);
   p = p * r + 2.762635806939412e-07;
@@ -527,9 +539,9 @@ struct Sink {
   // accumulator: the products then never round-trip through memory in the reverse pass's hottest
   // loop (20 % of its time).
   inline void AddProducts(int index, const vd* a, const vd* b) const {
-    if (grad) {
+    if (grad) {  // explicit FMAs: the same bits whether or not the products are also stored
       vd s = grad[index];
-      for (int v = 0; v < kVectors; ++v) s += a[v] * b[v];
+      for (int v = 0; v < kVectors; ++v) s = MulAdd(a[v], b[v], s);
       grad[index] = s;
     }
     if (per_point) {

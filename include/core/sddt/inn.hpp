@@ -78,6 +78,17 @@ inline Eigen::Matrix2d JacobianTimesVectorDerivative(const Hessians2& H_x_yy,
   return D;
 }
 
+// Which implementation a network's batched passes (Forward, Inverse and Backward) use. kAuto: the
+// fastest kernels this CPU runs, chosen at run time from its feature bits (AVX-512, else AVX2 with
+// FMA, else the x86-64 baseline; the library runs on any x86-64). kReference: the original
+// Eigen implementation, kept as the reference the kernels are tested and benchmarked against (and
+// used by every kernel choice for what the kernels do not compute: per-point Jacobians and
+// log-determinants). kBaseline, kAvx2 and kAvx512 force one instruction set. The kernels agree
+// with the reference to rounding, not bit for bit; for a given choice on a given machine results
+// are deterministic. The environment variable SDDT_INN_KERNELS (reference, baseline, avx2, avx512,
+// auto), read once, sets the default of new networks.
+enum class InnKernels { kAuto, kReference, kBaseline, kAvx2, kAvx512 };
+
 // Intermediates of one batched forward pass, kept for a reverse pass at the same points. The batch
 // is processed in chunks of columns small enough to stay in cache; a tape reused for a batch of the
 // same size reuses its buffers (no allocation after the first pass).
@@ -99,18 +110,11 @@ struct InnTape {
   // and the conditioning coordinate before it (the reverse pass recomputes each subnet from them).
   std::vector<double> states;
   bool fast = false;  // true when `states` holds the tape
+  // The kernels that wrote `states` (never kAuto or kReference): the reverse pass runs the same
+  // ones, so its subnets recompute the forward pass's bits whatever the network uses since.
+  InnKernels kernels = InnKernels::kBaseline;
 };
 
-// Which implementation a network's batched passes (Forward, Inverse and Backward) use. kAuto: the
-// fastest kernels this CPU runs, chosen at run time from its feature bits (AVX-512, else AVX2 with
-// FMA, else the x86-64 baseline; the library runs on any x86-64). kReference: the original
-// Eigen implementation, kept as the reference the kernels are tested and benchmarked against (and
-// used by every kernel choice for what the kernels do not compute: per-point Jacobians and
-// log-determinants). kBaseline, kAvx2 and kAvx512 force one instruction set. The kernels agree
-// with the reference to rounding, not bit for bit; for a given choice on a given machine results
-// are deterministic. The environment variable SDDT_INN_KERNELS (reference, baseline, avx2, avx512,
-// auto), read once, sets the default of new networks.
-enum class InnKernels { kAuto, kReference, kBaseline, kAvx2, kAvx512 };
 const char* ToString(InnKernels kernels);
 // Whether this CPU runs them (kAuto and kReference: always).
 bool IsSupported(InnKernels kernels);
