@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Whole-process wall time of two commands, run in turn (A B A B ...) so that drift of a shared
+# machine hits both alike; prints each run, the medians and the median of the per-pair ratios A/B.
+#   bench/whole_process.sh RUNS 'COMMAND A' 'COMMAND B'
+set -euo pipefail
+runs="${1:?runs}"; a="${2:?command A}"; b="${3:?command B}"
+log="$(mktemp)"; trap 'rm -f "$log"' EXIT
+time_one() {  # wall seconds of one run, its output discarded
+  /usr/bin/time -f %e -o "$log" bash -c "$1" >/dev/null 2>&1 || true
+  tail -1 "$log"
+}
+time_one "$a" >/dev/null; time_one "$b" >/dev/null  # warm-up
+ta=(); tb=(); ratios=()
+for ((k = 0; k < runs; ++k)); do
+  x="$(time_one "$a")"; y="$(time_one "$b")"
+  ta+=("$x"); tb+=("$y"); ratios+=("$(awk -v x="$x" -v y="$y" 'BEGIN { printf "%.4f", x / y }')")
+  echo "run $((k + 1)): A ${x} s, B ${y} s"
+done
+median() { printf '%s\n' "$@" | sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
+echo "median wall: A $(median "${ta[@]}") s, B $(median "${tb[@]}") s, A/B $(median "${ratios[@]}")"
