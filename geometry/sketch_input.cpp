@@ -18,7 +18,9 @@ std::string Lower(std::string s) {
 
 bool HasImageExtension(const std::string& path) {
   const std::string p = Lower(path);
-  for (const char* ext : {".png", ".jpg", ".jpeg", ".bmp", ".gif", ".tif", ".tiff", ".webp"}) {
+  // The formats the image reader decodes (sddt/silhouette.hpp), PNM included.
+  for (const char* ext : {".png", ".jpg", ".jpeg", ".bmp", ".gif", ".tif", ".tiff", ".webp", ".pbm",
+                          ".pgm", ".ppm", ".pnm"}) {
     const std::string e(ext);
     if (p.size() >= e.size() && p.compare(p.size() - e.size(), e.size(), e) == 0) return true;
   }

@@ -17,6 +17,16 @@ export LD_LIBRARY_PATH="$work/prefix/lib:${LD_LIBRARY_PATH:-}"
 "$work/build/consumer"
 "$work/build/consumer_core"
 
+# The installed program reads an image through the codecs module installed beside the libraries
+# (libsddt_codecs.so, loaded on first use): a black disc on white, as an ASCII PGM.
+awk 'BEGIN { print "P2"; print "80 80"; print "255"
+             for (y = 0; y < 80; ++y) { row = ""
+               for (x = 0; x < 80; ++x) row = row ((x - 40) ^ 2 + (y - 40) ^ 2 < 900 ? " 0" : " 255")
+               print row } }' > "$work/disc.pgm"
+"$work/prefix/bin/sddt" validate "$work/disc.pgm" --json > "$work/disc.json"
+grep -q '"admissible": true' "$work/disc.json" || { echo "FAIL: the installed sddt cannot read an image"; cat "$work/disc.json"; exit 1; }
+echo "installed sddt reads images through its codecs module ok"
+
 # The Python package imports from the installed prefix, without LD_LIBRARY_PATH: the module finds
 # the libraries through its relative RPATH.
 if [[ -n "$python" ]]; then
