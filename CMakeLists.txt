@@ -33,6 +33,11 @@ if(SDDT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# Record only the libraries a target uses, as Debian's GCC does by default, except with -fsanitize
+# (it then links every library named, e.g. OpenCV's codecs through highgui's CMake interface). So
+# the sanitizer build loads what the release build loads: the codecs only through their module
+# (geometry/internal/codecs.hpp). The sanitizer runtimes keep their own --no-as-needed.
+add_link_options(LINKER:--as-needed)
 
 # One build target per room; each sees only the public headers of the targets it links, so a
 # layering violation fails to build (README.md, "Architecture"):

@@ -13,6 +13,10 @@ fi
 if [ "${SDDT_UNDER_XVFB:-}" != 1 ]; then
   exec xvfb-run -a -s "-screen 0 1024x768x24" env SDDT_UNDER_XVFB=1 bash "$0" "$@"
 fi
+# The window draws without OpenGL. Under Xvfb, Qt's GLX integration would load Mesa's software
+# rasteriser, whose allocations LeakSanitizer reports at exit once the driver is unloaded (a
+# sanitized build's run of this test): keep Qt off GLX.
+export QT_XCB_GL_INTEGRATION=none
 
 dir=$(mktemp -d)
 pid=
