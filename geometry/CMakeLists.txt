@@ -12,6 +12,7 @@ target_link_libraries(sddt_geometry
 target_include_directories(sddt_geometry PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/internal)
 target_compile_definitions(sddt_geometry PRIVATE
   SDDT_CODECS_INSTALLED_PATH="${CMAKE_INSTALL_FULL_LIBDIR}/libsddt_codecs.so")
+target_include_directories(sddt_geometry SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # libsddt_codecs.so: OpenCV's imgcodecs and videoio (about 200 libraries with FFmpeg and GDAL),
 # dlopen'ed by codecs.cpp when an image is first read or written, so the other commands start
@@ -23,7 +24,6 @@ target_include_directories(sddt_codecs SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_options(sddt_codecs PRIVATE ${SDDT_WARNINGS})
 set_target_properties(sddt_codecs PROPERTIES CXX_VISIBILITY_PRESET hidden)
 add_dependencies(sddt_geometry sddt_codecs)  # whatever links geometry can read images
-target_include_directories(sddt_geometry SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # internal/: headers that speak OpenCV (the image reader), for sddt::viz in this tree; never
 # installed, so a consumer of the package sees Eigen-only headers.

@@ -3,7 +3,6 @@
 
 #include <dlfcn.h>
 
-#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -27,16 +26,15 @@ std::vector<std::string> Candidates() {
   static const int anchor = 0;
   Dl_info info;
   if (::dladdr(&anchor, &info) != 0 && info.dli_fname != nullptr && info.dli_fname[0] == '/') {
-    paths.push_back((std::filesystem::path(info.dli_fname).parent_path() / kModuleFile).string());
+    const std::filesystem::path dir = std::filesystem::path(info.dli_fname).parent_path();
+    paths.push_back((dir / kModuleFile).lexically_normal().string());
   }
-  paths.push_back(SDDT_CODECS_INSTALLED_PATH);
-  std::vector<std::string> unique;
-  for (const std::string& path : paths) {
-    const std::string normal = std::filesystem::path(path).lexically_normal().string();
-    if (std::find(unique.begin(), unique.end(), normal) == unique.end()) unique.push_back(normal);
-  }
-  unique.push_back(kModuleFile);
-  return unique;
+  // Once only, when geometry itself is the installed one.
+  const std::string installed =
+      std::filesystem::path(SDDT_CODECS_INSTALLED_PATH).lexically_normal().string();
+  if (paths.empty() || paths.front() != installed) paths.push_back(installed);
+  paths.push_back(kModuleFile);
+  return paths;
 }
 
 const CodecTable* Load(std::string* why) {

@@ -210,10 +210,14 @@ InnKernels DefaultKernels() {
   return chosen;
 }
 
+// The kernels a choice runs (kAuto resolved).
+InnKernels Resolved(InnKernels kernels) {
+  return kernels == InnKernels::kAuto ? BestInnKernels() : kernels;
+}
+
 // The kernel table for a choice, or null for the reference.
 const inn_kernels::Table* KernelTable(InnKernels kernels) {
-  if (kernels == InnKernels::kAuto) kernels = BestInnKernels();
-  switch (kernels) {
+  switch (Resolved(kernels)) {
     case InnKernels::kBaseline:
       return &inn_kernels::baseline::GetTable();
     case InnKernels::kAvx2:
@@ -473,11 +477,6 @@ constexpr int kMaxKernelWidth = 512;
 
 const inn_kernels::Table* ActiveTable(const InnArchitecture& a, InnKernels kernels) {
   return a.width <= kMaxKernelWidth ? KernelTable(kernels) : nullptr;
-}
-
-// The kernels a choice runs (kAuto resolved), for a tape to record.
-InnKernels Resolved(InnKernels kernels) {
-  return kernels == InnKernels::kAuto ? BestInnKernels() : kernels;
 }
 
 }  // namespace
