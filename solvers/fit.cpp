@@ -131,6 +131,15 @@ std::vector<Fallback> FallbackSchedules(const FitOptions& sized) {
                                        0.01,  0.007, 0.005,  0.0035, 0.0025, 0.0};
   fine.options.correspondence_evaluations = 200;
   out.push_back(fine);
+  // 4. The same continuation with five times the least-squares evaluations per level (the
+  //    correspondence residual on the sketch is what the Hausdorff stages start from: on a leaf
+  //    with deep sinuses 200 evaluations leave it twice as large) and the cycle samples respaced
+  //    along the learned cycle before each Hausdorff stage (FitOptions::respace_cycle_samples).
+  Fallback thorough = fine;
+  thorough.name = "thorough continuation";
+  thorough.options.correspondence_evaluations = 1000;
+  thorough.options.respace_cycle_samples = true;
+  out.push_back(thorough);
   return out;
 }
 

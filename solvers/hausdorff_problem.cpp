@@ -211,6 +211,32 @@ void HausdorffProblem::ReassignPhases(const Eigen::VectorXd& x, int samples) {
   for (int k = 0; k < num_sketch_terms(); ++k) fixed_phases_[k] = kTwoPi * index[k] / samples;
 }
 
+bool HausdorffProblem::RespaceCycleSamples(const Eigen::VectorXd& x) {
+  const int m = setup_.cycle_samples;
+  const int dense = 16 * m;
+  const Eigen::Matrix2Xd cycle = LearnedCycle(x, dense);
+  // length[i]: the cycle's length from phase 0 to phase 2 pi i / dense.
+  Eigen::VectorXd length(dense + 1);
+  length[0] = 0.0;
+  for (int i = 0; i < dense; ++i) {
+    length[i + 1] = length[i] + (cycle.col((i + 1) % dense) - cycle.col(i)).norm();
+  }
+  const double total = length[dense];
+  if (!std::isfinite(total) || !(total > 0.0)) return false;
+  Eigen::Matrix2Xd respaced(2, m);
+  int i = 0;
+  for (int j = 0; j < m; ++j) {
+    // The phase where the cycle's length reaches j / m of the whole, linear within a dense step.
+    const double wanted = total * j / m;
+    while (i < dense - 1 && length[i + 1] < wanted) ++i;
+    const double step = length[i + 1] - length[i];
+    const double f = step > 0.0 ? std::clamp((wanted - length[i]) / step, 0.0, 1.0) : 0.0;
+    respaced.col(j) = Circle(kTwoPi * (i + f) / dense);
+  }
+  cycle_points_ = respaced;
+  return true;
+}
+
 int HausdorffProblem::AddWorstCyclePoints(const Eigen::VectorXd& x, int max_new) {
   const int room = 2 * setup_.cycle_samples - num_cycle_terms();
   max_new = std::min(max_new, room);

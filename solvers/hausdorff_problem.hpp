@@ -89,6 +89,14 @@ class HausdorffProblem {
   // capped at the setup's m in total. Returns how many were added.
   int AddWorstCyclePoints(const Eigen::VectorXd& x, int max_new);
 
+  // Re-places the setup's m base-cycle samples (dropping the exchange steps' extra ones) at equal
+  // arc length along the learned cycle at x, sampled at 16 m equal phases, so that an arc of the
+  // base cycle F stretches gets as many samples as its image's length asks. Keeps the samples as
+  // they are when the cycle is not finite. Returns whether it re-placed them.
+  bool RespaceCycleSamples(const Eigen::VectorXd& x);
+  // The base-cycle points of the cycle terms (unit vectors), the setup's m then the extra ones.
+  const Eigen::Matrix2Xd& cycle_points() const { return cycle_points_; }
+
   // Replaces the targets the terms measure against (n samples, same order, and the polyline the
   // cycle samples' distances are taken to), e.g. by a smoothed sketch for a coarse-to-fine start.
   // ExactHausdorff keeps measuring against the setup's sketch.

@@ -296,6 +296,7 @@ BackendResult RunStaged(BackendContext& context, const Eigen::VectorXd& x0,
         problem.ResetPhases();
       }
     }
+    if (hausdorff && options.respace_cycle_samples) problem.RespaceCycleSamples(x);
     if (hausdorff && !first_hausdorff && options.exchange_cycle_samples) {
       problem.AddWorstCyclePoints(x, std::max(1, problem.setup().cycle_samples / 8));
     }

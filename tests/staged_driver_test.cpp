@@ -234,6 +234,95 @@ TEST(StagedDriver, TheInvertibilityGuardKeepsAMarginInsideTheModelsBound) {
   EXPECT_TRUE(found) << "no scaled network between the margin and the model's bound";
 }
 
+// Respaced cycle samples sit at equal arc length along the learned cycle, where equal phases do
+// not: F stretches some arcs of the base cycle. On the identity they are the equal phases.
+TEST(StagedDriver, RespacedCycleSamplesAreEquallySpacedAlongTheLearnedCycle) {
+  // A smooth map (few blocks, one frequency) that still stretches parts of the circle.
+  InnArchitecture architecture = FitOptions::DefaultArchitecture();
+  architecture.blocks = 2;
+  architecture.fourier_frequencies = 1;
+  ProblemSetup setup = SmallEllipseSetup();
+  setup.cycle_samples = 256;
+  HausdorffProblem problem(setup, architecture);
+  const int m = problem.setup().cycle_samples;
+  CouplingInn inn(architecture, 3);
+  inn.Initialise(3, 0.5);
+  const Eigen::VectorXd x = problem.InitialVariables(inn.parameters());
+  // Arc lengths of the learned cycle between consecutive cycle samples (64 chords each), relative
+  // to their mean.
+  auto arcs_between_samples = [&](const Eigen::VectorXd& at) {
+    inn.set_parameters(problem.Theta(at));
+    const Eigen::Matrix2Xd& c = problem.cycle_points();
+    Eigen::VectorXd arcs(m);
+    for (int j = 0; j < m; ++j) {
+      const double from = std::atan2(c(1, j), c(0, j));
+      double to = std::atan2(c(1, (j + 1) % m), c(0, (j + 1) % m));
+      while (to <= from) to += kTwoPi;
+      Eigen::Matrix2Xd y(2, 65);
+      for (int k = 0; k <= 64; ++k) {
+        const double phi = from + (to - from) * k / 64;
+        y.col(k) << std::cos(phi), std::sin(phi);
+      }
+      const Eigen::Matrix2Xd images = inn.Forward(y);
+      arcs[j] = 0.0;
+      for (int k = 0; k < 64; ++k) arcs[j] += (images.col(k + 1) - images.col(k)).norm();
+    }
+    return Eigen::VectorXd(arcs / arcs.mean());
+  };
+  const Eigen::VectorXd before = arcs_between_samples(x);
+  ASSERT_GT(before.maxCoeff() / before.minCoeff(), 1.5) << "the test network barely stretches";
+  ASSERT_GT(problem.AddWorstCyclePoints(x, 8), 0);  // extras are dropped by the respacing
+  ASSERT_TRUE(problem.RespaceCycleSamples(x));
+  EXPECT_EQ(problem.num_cycle_terms(), m);
+  const Eigen::VectorXd after = arcs_between_samples(x);
+  EXPECT_LT(after.maxCoeff(), 1.02);  // 16 m dense phases, linear between them
+  EXPECT_GT(after.minCoeff(), 0.98);
+  for (int j = 0; j < m; ++j) EXPECT_NEAR(problem.cycle_points().col(j).norm(), 1.0, 1e-12);
+
+  // The driver respaces before each Hausdorff stage when asked, and only then.
+  for (bool respace : {false, true}) {
+    HausdorffProblem staged(setup, architecture);
+    FitOptions options;
+    options.correspondence_blur.clear();
+    options.coarse_to_fine.clear();
+    options.exchange_cycle_samples = false;
+    options.respace_cycle_samples = respace;
+    StageBackend probe;
+    probe.name = "probe";
+    Eigen::Matrix2Xd seen;
+    probe.run = [&](BackendContext&, const FitStage&, const Eigen::VectorXd& at) {
+      seen = staged.cycle_points();
+      BackendResult r;
+      r.x = at;
+      r.termination = FitTermination::kConvergence;
+      return r;
+    };
+    std::vector<FitIteration> log;
+    BackendContext context(options, staged, BackendContext::Clock::now(), 60.0, &log);
+    RunStaged(context, x, probe);
+    ASSERT_EQ(seen.cols(), m);
+    double worst = 0.0;  // distance from the equal phases
+    for (int j = 0; j < m; ++j) {
+      const Eigen::Vector2d equal(std::cos(kTwoPi * j / m), std::sin(kTwoPi * j / m));
+      worst = std::max(worst, (seen.col(j) - equal).norm());
+    }
+    if (respace) {
+      EXPECT_GT(worst, 0.01);
+      EXPECT_LT((seen - problem.cycle_points()).cwiseAbs().maxCoeff(), 1e-12);
+    } else {
+      EXPECT_LT(worst, 1e-12);
+    }
+  }
+
+  const Eigen::VectorXd identity =
+      problem.InitialVariables(Eigen::VectorXd::Zero(problem.num_parameters()));
+  ASSERT_TRUE(problem.RespaceCycleSamples(identity));
+  for (int j = 0; j < m; ++j) {
+    const Eigen::Vector2d equal(std::cos(kTwoPi * j / m), std::sin(kTwoPi * j / m));
+    EXPECT_LT((problem.cycle_points().col(j) - equal).norm(), 1e-9) << j;
+  }
+}
+
 // A budget spent before the first stage leaves the start (the identity's circle): usable, not
 // converged, poor.
 TEST(StagedDriver, ABudgetSpentBeforeTheFirstStageReturnsTheStart) {

@@ -85,7 +85,8 @@ struct FitOptions {
   double finish_budget_scale = 1.0;
   // Default solver: after a poor verdict (FitSummary::verdict), the fit is tried again with the fallback
   // schedules in turn (a longer finish from the result; the correspondence targets spaced along
-  // each blurred curve; that on 16 blocks with a finer continuation), while the best result is
+  // each blurred curve; that on 16 blocks with a finer continuation; that with five times the
+  // correspondence evaluations and respaced cycle samples), while the best result is
   // poor and the budget lasts, and the better result is kept: a good verdict first, then the
   // smaller H (a candidate cut by the time limit is not kept). A good fit costs nothing more; an
   // explicit max_iterations runs one attempt. solvers/README.md has the measurements.
@@ -98,6 +99,12 @@ struct FitOptions {
   // Exchange steps: between the Hausdorff stages, the worst points of the whole learned cycle that
   // no cycle sample sees join the cycle samples (up to m / 8 per stage, m in total).
   bool exchange_cycle_samples = true;
+  // Before each Hausdorff stage, the m base-cycle samples are re-placed at equal arc length along
+  // the learned cycle (instead of at equal phases), so that an arc of the base cycle that F
+  // stretches keeps its share of samples: between equal phases, such an arc's image can make
+  // excursions (spikes, small back-and-forth loops) that no cycle sample sees. Used by the last
+  // fallback schedule.
+  bool respace_cycle_samples = false;
   bool phase_variables = true;   // one base-cycle phase per sketch point
   double regularization = 1e-5;  // alpha of the identity regulariser (forward variant)
   int regularization_samples = 64;
