@@ -10,7 +10,8 @@
 //     the epigraph program, Adam) on the sketch blurred by FitOptions::coarse_to_fine, then on the
 //     sketch itself. Between stages the phases are re-assigned (without phase variables) and the
 //     worst points of the whole cycle that no cycle sample sees join the samples (exchange steps,
-//     FitOptions::exchange_cycle_samples).
+//     FitOptions::exchange_cycle_samples); with FitOptions::respace_cycle_samples the samples are
+//     first re-placed at equal arc length along the learned cycle.
 // A backend only solves one stage's problem as the driver set it up (backend.hpp). Every log row
 // names its stage ("stage 7/10 blur 1%: smooth tau=0.1*max").
 #include <functional>

@@ -144,6 +144,9 @@ TEST(Fit, DeterministicForASeed) {
 TEST(Fit, TheFallbackRunsOnlyAfterAPoorVerdictAndNeverMakesTheFitWorse) {
   FitOptions o = SmallOptions("default");
   o.max_iterations = 0;  // an explicit budget covers one attempt: no fallback
+  // Bounded by evaluations, not by this machine's speed: a fallback cut by the time limit would
+  // end the others (and is not kept), in a sanitizer build too.
+  o.max_time_in_seconds = 3600.0;
   const Eigen::Matrix2Xd sketch = Ellipse(2.0, 1.0, 100);
   auto fallback_rows = [](const FitSummary& s) {
     int rows = 0;

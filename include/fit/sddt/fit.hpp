@@ -97,7 +97,8 @@ struct FitOptions {
   // itself throughout.
   std::vector<double> coarse_to_fine = {0.02, 0.01, 0.005, 0.002};
   // Exchange steps: between the Hausdorff stages, the worst points of the whole learned cycle that
-  // no cycle sample sees join the cycle samples (up to m / 8 per stage, m in total).
+  // no cycle sample sees join the cycle samples (up to m / 8 per stage, m in total; with
+  // respace_cycle_samples the extra ones are dropped at each stage's respacing).
   bool exchange_cycle_samples = true;
   // Before each Hausdorff stage, the m base-cycle samples are re-placed at equal arc length along
   // the learned cycle (instead of at equal phases), so that an arc of the base cycle that F
