@@ -140,6 +140,15 @@ std::vector<Fallback> FallbackSchedules(const FitOptions& sized) {
   thorough.options.correspondence_evaluations = 1000;
   thorough.options.respace_cycle_samples = true;
   out.push_back(thorough);
+  // 5. The thorough continuation on subnets twice as wide (32 hidden units), with the least
+  //    squares' first LBFGS step bounded: on the wider network the unit first step along minus
+  //    the gradient leaves the invertible maps, the stage keeps its start and the continuation
+  //    never recovers. For the near misses and loops the 16-unit subnets leave (eagle, a cloud).
+  Fallback wide = thorough;
+  wide.name = "wide continuation";
+  wide.options.architecture.width = std::max(sized.architecture.width, 32);
+  wide.options.correspondence_first_step = 0.1;
+  out.push_back(wide);
   return out;
 }
 
@@ -255,6 +264,8 @@ bool FitOptions::IsValid(std::string* why) const {
     return fail("correspondence_evaluations must be in [1, 1000000]");
   if (!(finish_budget_scale > 0.0) || finish_budget_scale > 1000.0)
     return fail("finish_budget_scale must be in (0, 1000]");
+  if (!(correspondence_first_step >= 0.0) || !std::isfinite(correspondence_first_step))
+    return fail("correspondence_first_step must be finite and >= 0");
   if (!(regularization >= 0.0) || !std::isfinite(regularization))
     return fail("regularization must be >= 0");
   if (regularization_samples < 0) return fail("regularization_samples must be >= 0");

@@ -399,6 +399,57 @@ TEST(StagedDriver, CorrespondenceStageHoldsThePhasesAndFitsInOrder) {
   EXPECT_LT(after.head(128).maxCoeff(), 1e-3);
 }
 
+// FitOptions::correspondence_first_step: LBFGS's first trial point is a unit step along minus the
+// gradient, here 1.19 long, which overshoots; bounded to 0.02, the stage's first line search
+// (three evaluations: the start, that trial, one more) ends within its extrapolation of the bound.
+// A bound above the gradient's length changes nothing, and a bounded stage still converges.
+TEST(StagedDriver, CorrespondenceFirstStepIsBounded) {
+  const Eigen::Matrix2Xd ellipse = Ellipse(1.6, 0.6, 400);
+  const Eigen::Matrix2Xd sketch = ToNormalised(NormaliseSketch(ellipse), ellipse);
+  ProblemSetup setup;
+  setup.sketch_samples = ResampleByArcLength(sketch, 128);
+  setup.initial_phases.resize(128);
+  for (int k = 0; k < 128; ++k) setup.initial_phases[k] = kTwoPi * k / 128;
+  setup.sketch_polyline = sketch;
+  setup.cycle_samples = 128;
+  InnArchitecture architecture = FitOptions::DefaultArchitecture();
+  architecture.blocks = 4;
+  HausdorffProblem problem(setup, architecture);
+  const Eigen::VectorXd x0 = problem.InitialVariables(CouplingInn(architecture, 0).parameters());
+  const int p = problem.num_parameters();
+  Eigen::VectorXd sq, gradient;
+  problem.CorrespondenceGradient(x0, &sq, &gradient);
+  const double length = gradient.norm();
+  ASSERT_GT(length, 0.05);
+  auto run = [&](double bound, int evaluations) {
+    FitOptions options;
+    options.correspondence_first_step = bound;
+    std::vector<FitIteration> log;
+    BackendContext context(options, problem, BackendContext::Clock::now(), 600.0, &log);
+    const BackendResult result = RunCorrespondenceLbfgs(context, x0, evaluations);
+    EXPECT_NE(result.termination, FitTermination::kFailure) << result.message;
+    return result.x;
+  };
+  // Two evaluations' budget: LBFGS evaluates the start, its first trial and one line-search point.
+  const Eigen::VectorXd unbounded = run(0.0, 2), bounded = run(0.02, 2);
+  const double unbounded_move = (unbounded.head(p) - x0.head(p)).norm();
+  const double bounded_move = (bounded.head(p) - x0.head(p)).norm();
+  EXPECT_GT(unbounded_move, 0.2) << "the unbounded first line search is not long here";
+  EXPECT_GT(bounded_move, 0.0);
+  EXPECT_LE(bounded_move, 0.2);
+  Eigen::VectorXd start_terms, bounded_terms;
+  problem.Terms(x0, &start_terms);
+  problem.Terms(bounded, &bounded_terms);
+  EXPECT_LT(bounded_terms.head(128).mean(), start_terms.head(128).mean());
+  EXPECT_EQ(run(2.0 * length, 40), run(0.0, 40));
+  // Bounded, the stage converges as the unbounded one does (CorrespondenceStageHoldsThePhases...).
+  const Eigen::VectorXd converged = run(0.02, 300);
+  Eigen::VectorXd before, after;
+  problem.Terms(x0, &before);
+  problem.Terms(converged, &after);
+  EXPECT_LT(after.head(128).mean(), 1e-2 * before.head(128).mean());
+}
+
 // The correspondence objective is the weighted objective with weights 1/n on the sketch terms,
 // and its theta gradient matches central differences.
 TEST(StagedDriver, CorrespondenceGradientMatchesFiniteDifferences) {

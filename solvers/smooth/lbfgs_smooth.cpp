@@ -37,6 +37,14 @@ struct SmoothState {
   // (usually the best itself: one check per stage; the latest kKeptImprovements are kept).
   bool keep_invertible = false;
   std::vector<Eigen::VectorXd> improvements;
+  // Least squares with FitOptions::correspondence_first_step: the objective LBFGS sees is the
+  // least squares times `scale`, set at the first evaluation of each run (scale_pending) so that
+  // its first trial step, a unit step along minus the gradient, is at most that long. A constant
+  // factor changes only that step: the later quasi-Newton steps are invariant to it. 1 when the
+  // gradient is already shorter, so the objective is then the same to the bit.
+  double first_step = 0.0;
+  bool scale_pending = false;
+  double scale = 1.0;
 };
 
 // Soft maximum and its weights (softmax), computed around the max so nothing overflows.
@@ -65,12 +73,19 @@ double Objective(unsigned n, const double* x_raw, double* grad_raw, void* data) 
     value = problem.CorrespondenceGradient(xv, &state->sq, &grad_theta);
     state->grad.setZero(n);
     state->grad.head(problem.num_parameters()) = grad_theta;
+    if (state->scale_pending) {
+      state->scale_pending = false;
+      const double norm = grad_theta.norm();
+      state->scale = std::isfinite(norm) && norm > state->first_step && state->first_step > 0.0
+                         ? state->first_step / norm
+                         : 1.0;
+    }
   } else {
     value = problem.WeightedGradient(
         xv, [tau](const Eigen::VectorXd& sq, Eigen::VectorXd* w) { return SoftMax(sq, tau, w); },
         &state->sq, &state->grad);
   }
-  if (grad_raw) Eigen::Map<Eigen::VectorXd>(grad_raw, n) = state->grad;
+  if (grad_raw) Eigen::Map<Eigen::VectorXd>(grad_raw, n) = state->scale * state->grad;
   ++state->evaluations;
   state->context->NoteEvaluationSeconds(
       std::chrono::duration<double>(BackendContext::Clock::now() - started).count());
@@ -90,7 +105,7 @@ double Objective(unsigned n, const double* x_raw, double* grad_raw, void* data) 
   }
   if (state->evaluations % 10 == 0) state->context->Report(state->stage, value, max_term);
   if (state->context->TimeUp()) throw nlopt::forced_stop();
-  return std::isfinite(value) ? value : std::numeric_limits<double>::max();
+  return std::isfinite(value) ? state->scale * value : std::numeric_limits<double>::max();
 }
 
 // One LBFGS run on `state`'s objective from x; the best point seen is in state.best_x.
@@ -178,6 +193,7 @@ BackendResult RunCorrespondenceLbfgs(BackendContext& context, const Eigen::Vecto
   // improving point before that instead of being rejected whole by the driver (the start itself
   // passed the check, or an earlier stage would have been rejected).
   state.keep_invertible = context.options().correspondence_keep_invertible;
+  state.first_step = context.options().correspondence_first_step;
   state.best_x = x0;
   state.stage = "correspondence least squares";
   std::string status;
@@ -186,6 +202,8 @@ BackendResult RunCorrespondenceLbfgs(BackendContext& context, const Eigen::Vecto
   for (int restart = 0; restart < 4 && state.evaluations < evaluations; ++restart) {
     std::vector<double> x(state.best_x.data(), state.best_x.data() + state.best_x.size());
     const int before = state.evaluations;
+    state.scale_pending = state.first_step > 0.0;
+    state.scale = 1.0;
     status = Minimize(state, x, evaluations - state.evaluations, 1e-9);
     if (status.rfind("NLopt failure", 0) != 0 || state.evaluations - before < 2) break;
   }

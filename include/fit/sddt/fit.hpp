@@ -80,13 +80,19 @@ struct FitOptions {
   // Whether a correspondence stage whose best point fails the invertibility check keeps its latest
   // improving point that passes (true) instead of being rejected whole (false).
   bool correspondence_keep_invertible = false;
+  // A bound on the length (Euclidean, in the network's parameters) of each correspondence stage's
+  // first LBFGS step; 0: none. LBFGS starts with a unit step along minus the gradient, whose
+  // length is the gradient's (about 4 from the default start): on 32 hidden units that step
+  // already leaves the maps invertible on the cycle. Used by the last fallback schedule.
+  double correspondence_first_step = 0.0;
   // The minimax finish's deterministic budget (work units, iterations) times this (its CPU safety
   // net twice as much); in (0, 1000].
   double finish_budget_scale = 1.0;
   // Default solver: after a poor verdict (FitSummary::verdict), the fit is tried again with the fallback
   // schedules in turn (a longer finish from the result; the correspondence targets spaced along
   // each blurred curve; that on 16 blocks with a finer continuation; that with five times the
-  // correspondence evaluations and respaced cycle samples), while the best result is
+  // correspondence evaluations and respaced cycle samples; that on 32 hidden units with the least
+  // squares' first step bounded), while the best result is
   // poor and the budget lasts, and the better result is kept: a good verdict first, then the
   // smaller H (a candidate cut by the time limit is not kept). A good fit costs nothing more; an
   // explicit max_iterations runs one attempt. solvers/README.md has the measurements.
