@@ -367,9 +367,9 @@ TEST(StagedDriver, NoStageStartsAnEvaluationTheBudgetCannotHold) {
   EXPECT_FALSE(fresh.TimeUp());
 }
 
-// The correspondence least squares moves only theta, and carries each base-cycle phase onto its
-// own sketch sample: on an ellipse drawn from the phases' start, close to exactly.
-TEST(StagedDriver, CorrespondenceStageHoldsThePhasesAndFitsInOrder) {
+// A normalised 1.6 x 0.6 ellipse resampled to 128 points, each with the phase of its own arc-length
+// position (the correspondence stages' targets on the sketch itself).
+ProblemSetup OrderedEllipseSetup() {
   const Eigen::Matrix2Xd ellipse = Ellipse(1.6, 0.6, 400);
   const Eigen::Matrix2Xd sketch = ToNormalised(NormaliseSketch(ellipse), ellipse);
   ProblemSetup setup;
@@ -378,9 +378,15 @@ TEST(StagedDriver, CorrespondenceStageHoldsThePhasesAndFitsInOrder) {
   for (int k = 0; k < 128; ++k) setup.initial_phases[k] = kTwoPi * k / 128;
   setup.sketch_polyline = sketch;
   setup.cycle_samples = 128;
+  return setup;
+}
+
+// The correspondence least squares moves only theta, and carries each base-cycle phase onto its
+// own sketch sample: on an ellipse drawn from the phases' start, close to exactly.
+TEST(StagedDriver, CorrespondenceStageHoldsThePhasesAndFitsInOrder) {
   InnArchitecture architecture = FitOptions::DefaultArchitecture();
   architecture.blocks = 4;
-  HausdorffProblem problem(setup, architecture);
+  HausdorffProblem problem(OrderedEllipseSetup(), architecture);
   const Eigen::VectorXd x0 =
       problem.InitialVariables(CouplingInn(architecture, 0).parameters());
   FitOptions options;
@@ -404,17 +410,9 @@ TEST(StagedDriver, CorrespondenceStageHoldsThePhasesAndFitsInOrder) {
 // (three evaluations: the start, that trial, one more) ends within its extrapolation of the bound.
 // A bound above the gradient's length changes nothing, and a bounded stage still converges.
 TEST(StagedDriver, CorrespondenceFirstStepIsBounded) {
-  const Eigen::Matrix2Xd ellipse = Ellipse(1.6, 0.6, 400);
-  const Eigen::Matrix2Xd sketch = ToNormalised(NormaliseSketch(ellipse), ellipse);
-  ProblemSetup setup;
-  setup.sketch_samples = ResampleByArcLength(sketch, 128);
-  setup.initial_phases.resize(128);
-  for (int k = 0; k < 128; ++k) setup.initial_phases[k] = kTwoPi * k / 128;
-  setup.sketch_polyline = sketch;
-  setup.cycle_samples = 128;
   InnArchitecture architecture = FitOptions::DefaultArchitecture();
   architecture.blocks = 4;
-  HausdorffProblem problem(setup, architecture);
+  HausdorffProblem problem(OrderedEllipseSetup(), architecture);
   const Eigen::VectorXd x0 = problem.InitialVariables(CouplingInn(architecture, 0).parameters());
   const int p = problem.num_parameters();
   Eigen::VectorXd sq, gradient;
