@@ -3,6 +3,7 @@
 #include "sddt/fit.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <ctime>
 #include <iomanip>
@@ -94,6 +95,10 @@ struct Fallback {
   std::string name;
   FitOptions options;
   bool finish_only = false;  // only the finish, from the best result so far (same sizes)
+  // > 0: skipped when the budget left is below this many times the wall time the schedule before
+  // it took (a schedule cut by the time limit is not kept: starting one that cannot finish only
+  // makes the user wait).
+  double cost_vs_previous = 0.0;
 };
 
 std::vector<Fallback> FallbackSchedules(const FitOptions& sized) {
@@ -148,6 +153,8 @@ std::vector<Fallback> FallbackSchedules(const FitOptions& sized) {
   wide.name = "wide continuation";
   wide.options.architecture.width = std::max(sized.architecture.width, 32);
   wide.options.correspondence_first_step = 0.1;
+  // It took 78 to 101 s on the dataset's poor fits, where the thorough continuation takes 35 to 50.
+  wide.cost_vs_previous = 2.0;
   out.push_back(wide);
   return out;
 }
@@ -504,9 +511,21 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
   // are the comparisons, run as they are).
   if (options.fallback && options.solver == Solver::kDefault && options.max_iterations == 0) {
     std::string tried;
+    double previous_seconds = 0.0;  // wall time of the schedule before
     for (const Fallback& fallback : FallbackSchedules(sized)) {
       if (best.evaluated && best.verdict.verdict == FitVerdict::kGood) break;
       if (best.stopped_by_user || best.time_up) break;
+      const auto schedule_start = solvers::BackendContext::Clock::now();
+      const double left =
+          options.max_time_in_seconds -
+          std::chrono::duration<double>(schedule_start - start).count();
+      if (fallback.cost_vs_previous > 0.0 && left < fallback.cost_vs_previous * previous_seconds) {
+        std::ostringstream note;
+        note << fallback.name << " skipped (about " << std::lround(fallback.cost_vs_previous * previous_seconds)
+             << " s needed, " << std::lround(std::max(0.0, left)) << " s of the time budget left)";
+        tried += (tried.empty() ? "" : "; ") + note.str();
+        continue;
+      }
       const std::size_t first_row = s.log.size();
       Attempt candidate;
       try {
@@ -545,6 +564,9 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
         best = std::move(candidate);
       }
       tried += (tried.empty() ? "" : "; ") + note.str();
+      previous_seconds =
+          std::chrono::duration<double>(solvers::BackendContext::Clock::now() - schedule_start)
+              .count();
     }
     if (!tried.empty()) best.result.message += "; poor verdict, fallbacks: " + tried;
   }

@@ -198,6 +198,12 @@ TEST(Fit, RefusesInadmissibleSketchesAndBadOptions) {
   std::string why;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("architecture"), std::string::npos);
+  for (double bound : {-0.1, std::nan(""), HUGE_VAL}) {
+    FitOptions first_step;
+    first_step.correspondence_first_step = bound;
+    EXPECT_FALSE(first_step.IsValid(&why)) << bound;
+    EXPECT_NE(why.find("correspondence_first_step"), std::string::npos) << why;
+  }
 }
 
 // rho = perimeter / bbox diagonal: pi / sqrt(2) for a circle, so the least samples and the default

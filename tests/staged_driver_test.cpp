@@ -406,9 +406,10 @@ TEST(StagedDriver, CorrespondenceStageHoldsThePhasesAndFitsInOrder) {
 }
 
 // FitOptions::correspondence_first_step: LBFGS's first trial point is a unit step along minus the
-// gradient, here 1.19 long, which overshoots; bounded to 0.02, the stage's first line search
-// (three evaluations: the start, that trial, one more) ends within its extrapolation of the bound.
-// A bound above the gradient's length changes nothing, and a bounded stage still converges.
+// gradient, here 1.19 long, which overshoots; bounded to 0.02, the stage's first line search (a
+// budget of two evaluations: the start, that trial and one more here, measured) ends within 10
+// times the bound, where the unbounded one ends 0.46 away. A bound above the gradient's length
+// changes nothing, and a bounded stage still converges.
 TEST(StagedDriver, CorrespondenceFirstStepIsBounded) {
   InnArchitecture architecture = FitOptions::DefaultArchitecture();
   architecture.blocks = 4;

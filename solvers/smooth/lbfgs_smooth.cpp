@@ -39,9 +39,11 @@ struct SmoothState {
   std::vector<Eigen::VectorXd> improvements;
   // Least squares with FitOptions::correspondence_first_step: the objective LBFGS sees is the
   // least squares times `scale`, set at the first evaluation of each run (scale_pending) so that
-  // its first trial step, a unit step along minus the gradient, is at most that long. A constant
-  // factor changes only that step: the later quasi-Newton steps are invariant to it. 1 when the
-  // gradient is already shorter, so the objective is then the same to the bit.
+  // its first trial step, a unit step along minus the gradient, is at most that long. The
+  // quasi-Newton steps after it are invariant to a constant factor; what is not: a steepest-descent
+  // restart inside the run (its unit step is on the scaled gradient too) and NLopt's absolute
+  // gradient stop (1e-8 on the scaled gradient). 1 when the gradient is already shorter, so the
+  // objective is then the same to the bit.
   double first_step = 0.0;
   bool scale_pending = false;
   double scale = 1.0;

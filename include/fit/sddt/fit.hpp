@@ -83,7 +83,8 @@ struct FitOptions {
   // A bound on the length (Euclidean, in the network's parameters) of each correspondence stage's
   // first LBFGS step; 0: none. LBFGS starts with a unit step along minus the gradient, whose
   // length is the gradient's (about 4 from the default start): on 32 hidden units that step
-  // already leaves the maps invertible on the cycle. Used by the last fallback schedule.
+  // already takes the map out of the ones invertible on the cycle. Used by the last fallback
+  // schedule. LBFGS only: a build without NLopt runs these stages with Adam, which ignores it.
   double correspondence_first_step = 0.0;
   // The minimax finish's deterministic budget (work units, iterations) times this (its CPU safety
   // net twice as much); in (0, 1000].
