@@ -112,22 +112,50 @@ Eigen::VectorXd ArcLengthParameter(const Eigen::Matrix2Xd& closed) {
   return c.head(n) / perimeter;
 }
 
-Eigen::Matrix2Xd ResampleByArcLength(const Eigen::Matrix2Xd& closed, int n) {
-  if (n < 3) throw InputError("ResampleByArcLength: need n >= 3, got " + std::to_string(n));
-  RequireInRange(closed, "ResampleByArcLength");
-  const Eigen::Index m = closed.cols();
-  if (m < 2) throw InputError("ResampleByArcLength: need at least 2 points");
-  const Eigen::VectorXd c = Cumulative(closed);
+namespace {
+
+// The positions of the arc lengths c(end) k / n, k < n, from the cumulative lengths c of a closed
+// polyline with a positive perimeter (Cumulative).
+std::vector<PolylinePosition> PositionsAlong(const Eigen::VectorXd& c, int n) {
+  const Eigen::Index m = c.size() - 1;
   const double perimeter = c(m);
-  if (!(perimeter > 0.0)) throw InputError("ResampleByArcLength: the sketch has zero length");
-  Eigen::Matrix2Xd out(2, n);
+  std::vector<PolylinePosition> out(static_cast<std::size_t>(n));
   Eigen::Index j = 0;
   for (int k = 0; k < n; ++k) {
     const double s = perimeter * k / n;
     // Segment j with c(j) <= s < c(j + 1); zero-length segments are skipped.
     while (j < m - 1 && c(j + 1) <= s) ++j;
     const double length = c(j + 1) - c(j);
-    const double t = length > 0.0 ? std::clamp((s - c(j)) / length, 0.0, 1.0) : 0.0;
+    out[static_cast<std::size_t>(k)] = {
+        j, length > 0.0 ? std::clamp((s - c(j)) / length, 0.0, 1.0) : 0.0};
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<PolylinePosition> EqualArcLengthPositions(const Eigen::Matrix2Xd& closed, int n) {
+  if (n < 1) throw InputError("EqualArcLengthPositions: need n >= 1, got " + std::to_string(n));
+  if (closed.cols() < 2) throw InputError("EqualArcLengthPositions: need at least 2 points");
+  const Eigen::VectorXd c = Cumulative(closed);
+  const double perimeter = c(closed.cols());
+  if (!(perimeter > 0.0) || !std::isfinite(perimeter)) {
+    throw InputError("EqualArcLengthPositions: the polyline's length is not finite and positive");
+  }
+  return PositionsAlong(c, n);
+}
+
+Eigen::Matrix2Xd ResampleByArcLength(const Eigen::Matrix2Xd& closed, int n) {
+  if (n < 3) throw InputError("ResampleByArcLength: need n >= 3, got " + std::to_string(n));
+  RequireInRange(closed, "ResampleByArcLength");
+  const Eigen::Index m = closed.cols();
+  if (m < 2) throw InputError("ResampleByArcLength: need at least 2 points");
+  const Eigen::VectorXd c = Cumulative(closed);
+  if (!(c(m) > 0.0)) throw InputError("ResampleByArcLength: the sketch has zero length");
+  const std::vector<PolylinePosition> positions = PositionsAlong(c, n);
+  Eigen::Matrix2Xd out(2, n);
+  for (int k = 0; k < n; ++k) {
+    const auto [j, t] = positions[static_cast<std::size_t>(k)];
     out.col(k) = (1.0 - t) * closed.col(j) + t * closed.col((j + 1) % m);
   }
   return out;

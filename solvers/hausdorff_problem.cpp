@@ -5,6 +5,7 @@
 
 #include "sddt/constants.hpp"
 #include "sddt/error.hpp"
+#include "sddt/sketch.hpp"
 
 namespace sddt::solvers {
 namespace {
@@ -215,23 +216,17 @@ bool HausdorffProblem::RespaceCycleSamples(const Eigen::VectorXd& x) {
   const int m = setup_.cycle_samples;
   const int dense = 16 * m;
   const Eigen::Matrix2Xd cycle = LearnedCycle(x, dense);
-  // length[i]: the cycle's length from phase 0 to phase 2 pi i / dense.
-  Eigen::VectorXd length(dense + 1);
-  length[0] = 0.0;
-  for (int i = 0; i < dense; ++i) {
-    length[i + 1] = length[i] + (cycle.col((i + 1) % dense) - cycle.col(i)).norm();
+  std::vector<PolylinePosition> positions;
+  try {
+    // The phases where the cycle's length reaches j / m of the whole, linear within a dense step.
+    positions = EqualArcLengthPositions(cycle, m);
+  } catch (const InputError&) {  // a cycle of no finite length: keep the samples
+    return false;
   }
-  const double total = length[dense];
-  if (!std::isfinite(total) || !(total > 0.0)) return false;
   Eigen::Matrix2Xd respaced(2, m);
-  int i = 0;
   for (int j = 0; j < m; ++j) {
-    // The phase where the cycle's length reaches j / m of the whole, linear within a dense step.
-    const double wanted = total * j / m;
-    while (i < dense - 1 && length[i + 1] < wanted) ++i;
-    const double step = length[i + 1] - length[i];
-    const double f = step > 0.0 ? std::clamp((wanted - length[i]) / step, 0.0, 1.0) : 0.0;
-    respaced.col(j) = Circle(kTwoPi * (i + f) / dense);
+    const PolylinePosition& p = positions[static_cast<std::size_t>(j)];
+    respaced.col(j) = Circle(kTwoPi * (static_cast<double>(p.segment) + p.fraction) / dense);
   }
   cycle_points_ = respaced;
   return true;

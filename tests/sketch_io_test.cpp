@@ -256,6 +256,33 @@ TEST(SketchPrep, ResamplingIsUniformAndOnTheCurve) {
   EXPECT_NEAR((rd.col(1) - rd.col(0)).norm(), 0.5, 1e-15);
 }
 
+// The positions behind the resampling: on a 3 x 1 rectangle (perimeter 8), 16 equal arc lengths
+// fall at known segments and fractions; a zero-length segment is never named; a polyline of no
+// finite length is refused.
+TEST(SketchPrep, EqualArcLengthPositionsAreWhereTheLengthsFall) {
+  Eigen::Matrix2Xd rect(2, 4);
+  rect << 0, 3, 3, 0,  //
+      0, 0, 1, 1;
+  const std::vector<PolylinePosition> p = EqualArcLengthPositions(rect, 16);
+  ASSERT_EQ(p.size(), 16u);
+  const Eigen::Index segment[16] = {0, 0, 0, 0, 0, 0, 1, 1, 2, 2, 2, 2, 2, 2, 3, 3};
+  const double fraction[16] = {0,       1.0 / 6, 2.0 / 6, 3.0 / 6, 4.0 / 6, 5.0 / 6, 0, 0.5,
+                               0,       1.0 / 6, 2.0 / 6, 3.0 / 6, 4.0 / 6, 5.0 / 6, 0, 0.5};
+  for (int k = 0; k < 16; ++k) {
+    EXPECT_EQ(p[k].segment, segment[k]) << k;
+    EXPECT_NEAR(p[k].fraction, fraction[k], 1e-15) << k;
+  }
+  Eigen::Matrix2Xd dup(2, 5);
+  dup << 0, 1, 1, 1, 0,  //
+      0, 0, 0, 1, 1;
+  for (const PolylinePosition& q : EqualArcLengthPositions(dup, 8)) EXPECT_NE(q.segment, 1);
+  EXPECT_THROW(EqualArcLengthPositions(Eigen::Matrix2Xd::Zero(2, 5), 4), InputError);
+  Eigen::Matrix2Xd nan = rect;
+  nan(0, 2) = NAN;
+  EXPECT_THROW(EqualArcLengthPositions(nan, 4), InputError);
+  EXPECT_THROW(EqualArcLengthPositions(rect, 0), InputError);
+}
+
 TEST(SketchPrep, SmoothingRemovesJitterWithoutShrinking) {
   const int n = 400;
   Eigen::Matrix2Xd noisy = testing::Circle(1.0, n);

@@ -72,6 +72,16 @@ double BoundingBoxDiagonal(const Eigen::Matrix2Xd& points);
 
 // Cumulative arc length / perimeter at each vertex, in [0, 1), starting at 0.
 Eigen::VectorXd ArcLengthParameter(const Eigen::Matrix2Xd& closed);
+// A point of a closed polyline: on the segment from vertex `segment` to the next, at `fraction`
+// (in [0, 1]) of that segment's length.
+struct PolylinePosition {
+  Eigen::Index segment = 0;
+  double fraction = 0.0;
+};
+// Where the arc lengths 0, L / n, ..., (n - 1) L / n fall along the closed polyline (L its
+// perimeter), zero-length segments skipped. Throws sddt::InputError when n < 1 or L is not finite
+// and positive.
+std::vector<PolylinePosition> EqualArcLengthPositions(const Eigen::Matrix2Xd& closed, int n);
 // n >= 3 points equally spaced by arc length along the closed polyline, the first at
 // closed.col(0), in the drawing direction. Every output point lies on the input polyline.
 Eigen::Matrix2Xd ResampleByArcLength(const Eigen::Matrix2Xd& closed, int n);
