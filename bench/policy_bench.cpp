@@ -128,6 +128,30 @@ void LabelKernels(benchmark::State& state, const sddt::CouplingInn& inn) {
   state.counters["parameters"] = inn.architecture().NumParameters();
 }
 
+// One F^-1 with the Jacobian of F at one point: the INN's share of a policy query, without (0)
+// and with (1) the second derivatives the policy's Jacobian needs.
+void BM_InnInverseSingle(benchmark::State& state) {
+  const sddt::CouplingInn inn = BenchInn(state);
+  sddt::InnWorkspace ws = inn.MakeWorkspace();
+  const Eigen::Matrix2Xd points = Points2(1024);
+  const bool second = state.range(2) != 0;
+  Eigen::Vector2d y;
+  Eigen::Matrix2d J, N;
+  sddt::Hessians2 H;
+  Eigen::Index k = 0;
+  for (auto _ : state) {
+    inn.InverseWithJacobian(points.col(k), &y, &J, ws, second ? &H : nullptr,
+                            second ? &N : nullptr);
+    benchmark::DoNotOptimize(y.data());
+    benchmark::DoNotOptimize(J.data());
+    k = (k + 1) & 1023;
+  }
+  LabelKernels(state, inn);
+}
+BENCHMARK(BM_InnInverseSingle)
+    ->ArgsProduct({{0, 3, 4}, {0, 1}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
+
 void BM_InnForwardBatch(benchmark::State& state) {
   const sddt::CouplingInn inn = BenchInn(state);
   const Eigen::Matrix2Xd points = Points2(100000);

@@ -119,8 +119,9 @@ TEST(Floquet, RejectsBadOptions) {
 // is an error that says what overflowed.
 // A fuzzer's model whose monodromy matrix reaches about 1e20 or overflows, depending on the last
 // bits of the arithmetic (the instruction set the kernels run, their exp polynomial): whichever it
-// does, never NaN. Either an sddt::Error naming the overflow, or a report whose every number is
-// finite and which is not consistent. Scaled up, the same network's flow overflows whatever the
+// does, never NaN. Either an sddt::Error naming the overflow (of the multipliers, or of the
+// variational equation on the way), or a report whose every number is finite and which is not
+// consistent. Scaled up, the same network's flow overflows whatever the
 // rounding: an error, never a report.
 TEST(Floquet, OverflowingMultipliersAreAnErrorNotNaN) {
   Model model = LoadModel(std::string(SDDT_SOURCE_DIR) +
@@ -137,8 +138,11 @@ TEST(Floquet, OverflowingMultipliersAreAnErrorNotNaN) {
         << report.ToText();
     EXPECT_FALSE(report.consistent) << report.ToText();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("Floquet: the multipliers overflow"), std::string::npos)
-        << e.what();
+    const std::string what = e.what();
+    EXPECT_TRUE(what.find("Floquet: the multipliers overflow") != std::string::npos ||
+                what.find("Floquet: the variational equation became non-finite") !=
+                    std::string::npos)
+        << what;
   }
   const Eigen::VectorXd fuzzed = model.parameters;
   for (double scale : {1.25, 2.0}) {

@@ -153,6 +153,56 @@ TEST(InnKernels, JacobianVectorProductsAgreeWithTheJacobians) {
                InputError);
 }
 
+// The single-point paths (the policy's query) on every kernel against the reference: F^-1 with
+// the Jacobians of F and F^-1 and the second derivatives, and F with its derivatives. A width of
+// 7 or 12 leaves a ragged vector of hidden units on every instruction set, 12 frequencies two
+// vectors of harmonics on AVX-512. With the fast kernels, asking for the second derivatives
+// leaves the values and first derivatives bit for bit as they are.
+TEST(InnKernels, SinglePointPathsAgreeWithTheReference) {
+  std::vector<InnArchitecture> architectures = Architectures();
+  architectures.push_back(Arch(2, 9, 1, 12, Activation::kTanh));
+  int checked = 0;
+  for (const InnArchitecture& arch : architectures) {
+    CouplingInn reference(arch, 3);
+    reference.Initialise(5, arch.fourier_frequencies >= 6 ? 0.03 : 0.1);
+    reference.set_kernels(InnKernels::kReference);
+    InnWorkspace ws_ref = reference.MakeWorkspace();
+    const Eigen::Matrix2Xd x = RandomPoints(60, 1.8, 21);
+    for (InnKernels kernels : SupportedKernels()) {
+      SCOPED_TRACE(arch.Describe() + ", " + ToString(kernels));
+      CouplingInn fast = reference;
+      fast.set_kernels(kernels);
+      InnWorkspace ws = fast.MakeWorkspace();
+      ASSERT_TRUE(fast.IsCompatible(ws));
+      for (int k = 0; k < x.cols(); ++k) {
+        Eigen::Vector2d y_ref, y, y_first;
+        Eigen::Matrix2d J_ref, J, J_first, N_ref, N;
+        Hessians2 H_ref, H;
+        reference.InverseWithJacobian(x.col(k), &y_ref, &J_ref, ws_ref, &H_ref, &N_ref);
+        fast.InverseWithJacobian(x.col(k), &y, &J, ws, &H, &N);
+        fast.InverseWithJacobian(x.col(k), &y_first, &J_first, ws);
+        EXPECT_LT(Difference(y, y_ref), 1e-12) << k;
+        EXPECT_LT(Difference(J, J_ref), 1e-11) << k;
+        EXPECT_LT(Difference(N, N_ref), 1e-11) << k;
+        for (int m = 0; m < 2; ++m) EXPECT_LT(Difference(H[m], H_ref[m]), 1e-10) << k;
+        EXPECT_EQ(y_first, y) << k;
+        EXPECT_EQ(J_first, J) << k;
+
+        Eigen::Matrix2d JF_ref, JF;
+        Hessians2 HF_ref, HF;
+        const Eigen::Vector2d f_ref = reference.ForwardPoint(y_ref, &JF_ref, ws_ref, &HF_ref);
+        const Eigen::Vector2d f = fast.ForwardPoint(y_ref, &JF, ws, &HF);
+        EXPECT_LT(Difference(f, f_ref), 1e-12) << k;
+        EXPECT_LT(Difference(f, x.col(k)), 1e-11) << k;
+        EXPECT_LT(Difference(JF, JF_ref), 1e-11) << k;
+        for (int m = 0; m < 2; ++m) EXPECT_LT(Difference(HF[m], HF_ref[m]), 1e-10) << k;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 0);
+}
+
 TEST(InnKernels, RepeatableAndTapesReusable) {
   const InnArchitecture arch = Arch(8, 16, 1, 6, Activation::kTanh);
   CouplingInn inn(arch, 1);

@@ -18,6 +18,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -159,10 +160,15 @@ TEST(Policy, WorldFrameIsTheRotatedSurfaceFrame) {
   for (int k = 0; k < p_S.cols(); ++k) {
     const Eigen::Vector3d p_W = model.X_WS * Eigen::Vector3d(p_S.col(k));
     const Eigen::Vector3d v_W = policy.VelocityWorld(p_W, ws);
-    const Eigen::Vector3d v_S = policy.Velocity(p_S.col(k), ws);
-    // p_S -> p_W -> p_S loses a few ulps, which the policy's Jacobian amplifies.
-    EXPECT_LT((v_W - model.X_WS.linear() * v_S).norm(), 1e-10 * (1 + v_S.norm()));
-    EXPECT_NEAR(v_W.norm(), v_S.norm(), 1e-10 * (1 + v_S.norm()));
+    Eigen::Matrix3d J_S;
+    const Eigen::Vector3d v_S = policy.Velocity(p_S.col(k), ws, &J_S);
+    // p_S -> p_W -> p_S loses a few ulps of p, which the policy's Jacobian amplifies (|J| reaches
+    // 1e7 on this bent network): rounding of the point times |J|, and of the velocity itself.
+    const double tolerance = 1e-12 * (1 + v_S.norm()) +
+                             64 * std::numeric_limits<double>::epsilon() * J_S.norm() *
+                                 (1 + p_S.col(k).norm());
+    EXPECT_LT((v_W - model.X_WS.linear() * v_S).norm(), tolerance) << k;
+    EXPECT_NEAR(v_W.norm(), v_S.norm(), tolerance) << k;
   }
 }
 

@@ -877,13 +877,15 @@ InnWorkspace CouplingInn::MakeWorkspace() const {
     ws.post.emplace_back(Eigen::ArrayXd::Zero(layers_[l].rows));
   }
   ws.features = Eigen::MatrixX3d::Zero(architecture_.NumFeatures(), 3);
+  ws.kernel_scratch.assign(inn_kernels::PointScratchDoubles(KernelNet()), 0.0);
   return ws;
 }
 
 bool CouplingInn::IsCompatible(const InnWorkspace& ws) const noexcept {
   const int depth = architecture_.depth;
   if (static_cast<int>(ws.layers.size()) != depth || static_cast<int>(ws.post.size()) != depth ||
-      ws.features.rows() != architecture_.NumFeatures()) {
+      ws.features.rows() != architecture_.NumFeatures() ||
+      ws.kernel_scratch.size() < inn_kernels::PointScratchDoubles(KernelNet())) {
     return false;
   }
   for (int l = 0; l < depth; ++l) {
@@ -959,6 +961,14 @@ CouplingInn::SubnetValue CouplingInn::SubnetPointOfOrder(int q, double u,
 
 CouplingInn::SubnetValue CouplingInn::SubnetPoint(int q, double u, bool second,
                                                   InnWorkspace& ws) const noexcept {
+  // The fast kernels' version: the same formulas vectorised over the hidden units, 2.1 to 2.7
+  // times faster (bench/results/single_query/). Both give s, t and their first derivatives with
+  // the same bits whether or not the second derivatives are asked for.
+  if (const inn_kernels::Table* table = ActiveTable(architecture_, kernels_)) {
+    double out[7];
+    table->point_subnet(KernelNet(), q, u, second, out, ws.kernel_scratch.data());
+    return {out[0], out[1], out[2], out[3], out[4], out[5], out[6]};
+  }
   return second ? SubnetPointOfOrder<3>(q, u, ws) : SubnetPointOfOrder<2>(q, u, ws);
 }
 

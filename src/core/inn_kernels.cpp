@@ -92,86 +92,128 @@ inline Ln2Reduced ReduceByLn2(vd x) {
   return {r, reinterpret_cast<vd>(bits)};
 }
 
+// How a polynomial is evaluated. The batched passes keep the FMA pipes busy with independent
+// points, so Horner's rule (fewest operations) is fastest there; a single point waits on every
+// result, so the single-point subnet uses Estrin's scheme: the same polynomials in a chain about
+// half as long, for a few more multiplies. The two agree to rounding.
+enum class Order { kHorner, kEstrin };
+
 // (exp(r) - 1) / r for |r| <= ln2 / 2 by its minimax polynomial of degree 10 (Remez, in 60-digit
 // arithmetic): with its coefficients rounded to double, within 2.1e-17 of the function, so
 // exp(r) = 1 + r p is within 1.0e-17 relative before rounding, as accurate as the degree-12 Taylor
 // polynomial it replaces (both 0.71 ulp at worst after rounding, over 2e6 points) with two
-// multiply-adds fewer in every exp.
+// multiply-adds fewer in every exp. Coefficients of r^0 .. r^10.
+constexpr double kExpQuotient[11] = {1.0,
+                                     0.5000000000000006,
+                                     0.1666666666666669,
+                                     0.041666666666573135,
+                                     0.008333333333313054,
+                                     0.001388888893249062,
+                                     0.0001984126990530941,
+                                     2.4801504344758727e-05,
+                                     2.75572263970243e-06,
+                                     2.762635806939412e-07,
+                                     2.511487341578675e-08};
+
+template <Order order = Order::kHorner>
 inline vd ExpQuotient(vd r) {
-  vd p = Splat(2.511487341578675e-08);
-  p = p * r + 2.762635806939412e-07;
-  p = p * r + 2.75572263970243e-06;
-  p = p * r + 2.4801504344758727e-05;
-  p = p * r + 0.0001984126990530941;
-  p = p * r + 0.001388888893249062;
-  p = p * r + 0.008333333333313054;
-  p = p * r + 0.041666666666573135;
-  p = p * r + 0.1666666666666669;
-  p = p * r + 0.5000000000000006;
-  return p * r + 1.0;
+  const double* a = kExpQuotient;
+  if constexpr (order == Order::kHorner) {
+    vd p = Splat(a[10]);
+    p = p * r + a[9];
+    p = p * r + a[8];
+    p = p * r + a[7];
+    p = p * r + a[6];
+    p = p * r + a[5];
+    p = p * r + a[4];
+    p = p * r + a[3];
+    p = p * r + a[2];
+    p = p * r + a[1];
+    return p * r + a[0];
+  } else {
+    const vd r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
+    const vd b0 = a[1] * r + a[0], b1 = a[3] * r + a[2], b2 = a[5] * r + a[4];
+    const vd b3 = a[7] * r + a[6], b4 = a[9] * r + a[8];
+    const vd c0 = b1 * r2 + b0, c1 = b3 * r2 + b2, c2 = a[10] * r2 + b4;
+    return c2 * r8 + (c1 * r4 + c0);
+  }
 }
 
 // exp(x) for x in [-708, 709] (clamped outside; NaN stays NaN).
+template <Order order = Order::kHorner>
 inline vd Exp(vd x) {
   x = Max(Splat(-708.0), Min(Splat(709.0), x));
   const Ln2Reduced t = ReduceByLn2(x);
-  return (ExpQuotient(t.r) * t.r + 1.0) * t.scale;
+  return (ExpQuotient<order>(t.r) * t.r + 1.0) * t.scale;
 }
 
 // exp(x) - 1 for x <= 0 down to -708, accurate relative to the result also near 0: with
 // exp(x) = 2^n (1 + q), exp(x) - 1 = 2^n q + (2^n - 1), exact when n = 0.
+template <Order order = Order::kHorner>
 inline vd Expm1Negative(vd x) {
   x = Max(Splat(-708.0), x);
   const Ln2Reduced t = ReduceByLn2(x);
-  const vd q = ExpQuotient(t.r) * t.r;  // exp(r) - 1
+  const vd q = ExpQuotient<order>(t.r) * t.r;  // exp(r) - 1
   return t.scale * q + (t.scale - 1.0);
 }
 
 // tanh through one exp, as the reference's hidden layers do: absolute error at rounding level.
-inline vd Tanh(vd z) { return 1.0 - 2.0 / (1.0 + Exp(2.0 * z)); }
+template <Order order = Order::kHorner>
+inline vd Tanh(vd z) { return 1.0 - 2.0 / (1.0 + Exp<order>(2.0 * z)); }
 
 // tanh accurate relative to its value (as std::tanh, which the reference uses for the features
 // and the clamp): tanh |z| = -expm1(-2|z|) / (2 + expm1(-2|z|)), then the sign.
+template <Order order = Order::kHorner>
 inline vd TanhAccurate(vd z) {
   const vd zero = Splat(0.0);
   const vd a = z < zero ? -z : z;
-  const vd e = Expm1Negative(-2.0 * a);
+  const vd e = Expm1Negative<order>(-2.0 * a);
   const vd t = -e / (2.0 + e);
   return z < zero ? -t : t;
 }
 
-// sin and cos of x for |x| < 2^20 or so (here |x| < 3 pi): x = q pi/2 + r, |r| <= pi/4, Taylor to
-// r^15 and r^16, then the quadrant q swaps and negates.
+// sin and cos of x for |x| < 2^20 or so (here |x| < 3 pi K): x = q pi/2 + r, |r| <= pi/4, Taylor
+// to r^15 and r^16, then the quadrant q swaps and negates.
+template <Order order = Order::kHorner>
 inline void SinCos(vd x, vd* sin_x, vd* cos_x) {
   const vd kd = x * 0.63661977236758134308 + kShifter;
   const vd n = kd - kShifter;
   const vd r = (x - n * 1.57079632673412561417e+00) - n * 6.07710050650619224932e-11;
   const vd r2 = r * r;
-  vd ps = Splat(-1.0 / 1307674368000.0);
-  ps = ps * r2 + 1.0 / 6227020800.0;
-  ps = ps * r2 - 1.0 / 39916800.0;
-  ps = ps * r2 + 1.0 / 362880.0;
-  ps = ps * r2 - 1.0 / 5040.0;
-  ps = ps * r2 + 1.0 / 120.0;
-  ps = ps * r2 - 1.0 / 6.0;
+  // sin r = r + r^3 ps(r^2), cos r = 1 + r^2 pc(r^2); coefficients of (r^2)^0, (r^2)^1, ...
+  constexpr double s[7] = {-1.0 / 6.0,       1.0 / 120.0,        -1.0 / 5040.0,
+                           1.0 / 362880.0,   -1.0 / 39916800.0,  1.0 / 6227020800.0,
+                           -1.0 / 1307674368000.0};
+  constexpr double c[8] = {-0.5,
+                           1.0 / 24.0,
+                           -1.0 / 720.0,
+                           1.0 / 40320.0,
+                           -1.0 / 3628800.0,
+                           1.0 / 479001600.0,
+                           -1.0 / 87178291200.0,
+                           1.0 / 20922789888000.0};
+  vd ps, pc;
+  if constexpr (order == Order::kHorner) {
+    ps = Splat(s[6]);
+    for (int i = 5; i >= 0; --i) ps = ps * r2 + s[i];
+    pc = Splat(c[7]);
+    for (int i = 6; i >= 0; --i) pc = pc * r2 + c[i];
+  } else {
+    const vd r4 = r2 * r2, r8 = r4 * r4;
+    ps = (s[6] * r4 + (s[5] * r2 + s[4])) * r8 + ((s[3] * r2 + s[2]) * r4 + (s[1] * r2 + s[0]));
+    pc = ((c[7] * r2 + c[6]) * r4 + (c[5] * r2 + c[4])) * r8 +
+         ((c[3] * r2 + c[2]) * r4 + (c[1] * r2 + c[0]));
+  }
   const vd sr = r + r * r2 * ps;
-  vd pc = Splat(1.0 / 20922789888000.0);
-  pc = pc * r2 - 1.0 / 87178291200.0;
-  pc = pc * r2 + 1.0 / 479001600.0;
-  pc = pc * r2 - 1.0 / 3628800.0;
-  pc = pc * r2 + 1.0 / 40320.0;
-  pc = pc * r2 - 1.0 / 720.0;
-  pc = pc * r2 + 1.0 / 24.0;
-  pc = pc * r2 - 0.5;
   const vd cr = 1.0 + r2 * pc;
   const vl q = reinterpret_cast<vl>(kd) - kShifterBits;
   const vl odd = (q & 1) != 0;
-  vd s = odd ? cr : sr;
-  vd c = odd ? sr : cr;
-  s = (q & 2) != 0 ? -s : s;
-  c = ((q + 1) & 2) != 0 ? -c : c;
-  *sin_x = s;
-  *cos_x = c;
+  vd s_x = odd ? cr : sr;
+  vd c_x = odd ? sr : cr;
+  s_x = (q & 2) != 0 ? -s_x : s_x;
+  c_x = ((q + 1) & 2) != 0 ? -c_x : c_x;
+  *sin_x = s_x;
+  *cos_x = c_x;
 }
 
 inline vd Activate(bool silu, vd z) { return silu ? z / (1.0 + Exp(-z)) : Tanh(z); }
@@ -649,13 +691,186 @@ void BackwardChunk(const Net& net, const double* tape, double* G, int count, dou
   JoinRows(w, count, G);
 }
 
+// ---- One subnet at one value (the single-point paths), vectorised over the hidden units ----
+//
+// A single query runs its 2 x blocks couplings one after another, so its time is the latency of
+// one subnet times their number: here the hidden units fill the lanes, each layer's products run
+// as two chains, the harmonics come from one SinCos of all k at once (instead of the batched
+// passes' recurrence, whose chain is K steps long) and the output weights are split into their
+// s and t rows by shuffles that do not wait for the data.
+
+// p[0..n) in the first lanes, zeros after (n < kLanes at a tail): never reads p[n] or beyond.
+inline vd LoadFirst(const double* p, int n) {
+  if (n >= kLanes) return Load(p);
+  vd x = Splat(0.0);
+  for (int l = 0; l < n; ++l) x[l] = p[l];
+  return x;
+}
+
+// The sum of the lanes as a tree (a chain of log2(lanes) additions instead of lanes - 1).
+inline double SumTree(vd x) {
+  double a[kLanes];
+  Store(a, x);
+  for (int half = kLanes / 2; half >= 1; half /= 2) {
+    for (int l = 0; l < half; ++l) a[l] += a[l + half];
+  }
+  return a[0];
+}
+
+// Lanes of two vectors (lo then hi) holding interleaved pairs: the even ones, the odd ones.
+#if SDDT_VECTOR_BYTES == 64
+const vl kEvenLanes = {0, 2, 4, 6, 8, 10, 12, 14};
+const vl kOddLanes = {1, 3, 5, 7, 9, 11, 13, 15};
+#elif SDDT_VECTOR_BYTES == 32
+const vl kEvenLanes = {0, 2, 4, 6};
+const vl kOddLanes = {1, 3, 5, 7};
+#else
+const vl kEvenLanes = {0, 2};
+const vl kOddLanes = {1, 3};
+#endif
+
+// Rows of one value, first and second derivative row in the point scratch (PointScratchDoubles).
+int PointRows(const Net& net) {
+  const int rows = MaxInt(net.width, net.features());
+  return (rows + 7) / 8 * 8;
+}
+
+void PointSubnet(const Net& net, int q, double u, bool second, double* out, double* scratch) {
+  const int K = net.frequencies, W = net.width, F = net.features();
+  const int rows = PointRows(net);
+  double* in[3] = {scratch, scratch + rows, scratch + 2 * rows};
+  double* next[3] = {scratch + 3 * rows, scratch + 4 * rows, scratch + 5 * rows};
+  const double* base = net.parameters + q * net.per_subnet;
+  const vd zero = Splat(0.0);
+
+  // Features (value, d/du, d2/du2): w = 3 tanh(u / 3), then sin and cos of k pi w.
+  const double th_in = TanhAccurate<Order::kEstrin>(Splat(u * (1.0 / kInputSaturation)))[0];
+  const double w = kInputSaturation * th_in, dw = 1.0 - th_in * th_in;
+  const double d2w = -2.0 * th_in * dw * (1.0 / kInputSaturation);
+  in[0][0] = w;
+  in[1][0] = dw;
+  in[2][0] = second ? d2w : 0.0;
+  for (int k0 = 1; k0 <= K; k0 += kLanes) {
+    vd k = zero;
+    for (int l = 0; l < kLanes; ++l) k[l] = k0 + l;
+    vd sk, ck;
+    SinCos<Order::kEstrin>((kPi * w) * k, &sk, &ck);
+    const vd omega = kPi * k;
+    const vd d_sk = omega * ck * dw, d_ck = -omega * sk * dw;
+    vd d2_sk = zero, d2_ck = zero;
+    if (second) {
+      // (sin omega w)'' = -omega^2 sin(omega w) w'^2 + omega cos(omega w) w'', and alike for cos.
+      d2_sk = -omega * omega * sk * (dw * dw) + omega * ck * d2w;
+      d2_ck = -omega * omega * ck * (dw * dw) - omega * sk * d2w;
+    }
+    for (int l = 0; l < kLanes && k0 + l <= K; ++l) {
+      const int f = 2 * (k0 + l);
+      in[0][f - 1] = sk[l];
+      in[0][f] = ck[l];
+      in[1][f - 1] = d_sk[l];
+      in[1][f] = d_ck[l];
+      in[2][f - 1] = d2_sk[l];
+      in[2][f] = d2_ck[l];
+    }
+  }
+
+  // Hidden layers: z = W x + b with its derivatives, each lane one hidden unit.
+  int in_rows = F;
+  for (int l = 0; l < net.depth; ++l) {
+    const double* Wl = base + net.weight_offset[l];
+    const double* bl = base + net.bias_offset[l];
+    for (int h0 = 0; h0 < W; h0 += kLanes) {
+      const int n = W - h0;
+      // Two chains for each of value, first and second derivative: even and odd inputs.
+      vd z0 = LoadFirst(bl + h0, n), z1 = zero, z2 = zero;
+      vd z0_odd = zero, z1_odd = zero, z2_odd = zero;
+      const double* column = Wl + h0;
+      int f = 0;
+      for (; f + 1 < in_rows; f += 2, column += 2 * W) {
+        const vd c = LoadFirst(column, n), c_odd = LoadFirst(column + W, n);
+        z0 = MulAdd(c, Splat(in[0][f]), z0);
+        z0_odd = MulAdd(c_odd, Splat(in[0][f + 1]), z0_odd);
+        z1 = MulAdd(c, Splat(in[1][f]), z1);
+        z1_odd = MulAdd(c_odd, Splat(in[1][f + 1]), z1_odd);
+        if (second) {
+          z2 = MulAdd(c, Splat(in[2][f]), z2);
+          z2_odd = MulAdd(c_odd, Splat(in[2][f + 1]), z2_odd);
+        }
+      }
+      if (f < in_rows) {
+        const vd c = LoadFirst(column, n);
+        z0 = MulAdd(c, Splat(in[0][f]), z0);
+        z1 = MulAdd(c, Splat(in[1][f]), z1);
+        if (second) z2 = MulAdd(c, Splat(in[2][f]), z2);
+      }
+      const vd z = z0 + z0_odd, dz = z1 + z1_odd, d2z = z2 + z2_odd;
+      vd a, da, d2a = zero;
+      if (!net.silu) {
+        a = Tanh<Order::kEstrin>(z);
+        const vd e = 1.0 - a * a;  // tanh' = 1 - tanh^2, tanh'' = -2 tanh tanh'
+        da = e * dz;
+        if (second) d2a = e * d2z - 2.0 * a * e * (dz * dz);
+      } else {
+        // silu = z sig(z): silu' = sig (1 + z (1 - sig)), silu'' = sig (1 - sig) (2 + z (1 - 2 sig)).
+        const vd sig = 1.0 / (1.0 + Exp<Order::kEstrin>(-z));
+        const vd d1 = sig * (1.0 + z * (1.0 - sig));
+        a = z * sig;
+        da = d1 * dz;
+        if (second) d2a = d1 * d2z + sig * (1.0 - sig) * (2.0 + z * (1.0 - 2.0 * sig)) * (dz * dz);
+      }
+      Store(next[0] + h0, a);
+      Store(next[1] + h0, da);
+      Store(next[2] + h0, d2a);
+    }
+    for (int r = 0; r < 3; ++r) {
+      double* swap = in[r];
+      in[r] = next[r];
+      next[r] = swap;
+    }
+    in_rows = W;
+  }
+
+  // Output layer: raw log-scale and shift, their weights interleaved (2 h, 2 h + 1).
+  const double* Wo = base + net.weight_offset[net.depth];
+  const double* bo = base + net.bias_offset[net.depth];
+  vd raw0 = zero, raw1 = zero, raw2 = zero, t0 = zero, t1 = zero, t2 = zero;
+  for (int h0 = 0; h0 < in_rows; h0 += kLanes) {
+    const int n = 2 * (in_rows - h0);
+    const vd lo = LoadFirst(Wo + 2 * h0, n), hi = LoadFirst(Wo + 2 * h0 + kLanes, n - kLanes);
+    const vd ws = __builtin_shuffle(lo, hi, kEvenLanes), wt = __builtin_shuffle(lo, hi, kOddLanes);
+    // (Without hidden layers the inputs are the features, not padded to whole vectors.)
+    const vd a0 = LoadFirst(in[0] + h0, in_rows - h0), a1 = LoadFirst(in[1] + h0, in_rows - h0);
+    raw0 = MulAdd(ws, a0, raw0);
+    t0 = MulAdd(wt, a0, t0);
+    raw1 = MulAdd(ws, a1, raw1);
+    t1 = MulAdd(wt, a1, t1);
+    if (second) {
+      const vd a2 = LoadFirst(in[2] + h0, in_rows - h0);
+      raw2 = MulAdd(ws, a2, raw2);
+      t2 = MulAdd(wt, a2, t2);
+    }
+  }
+  const double raw = SumTree(raw0) + bo[0], d_raw = SumTree(raw1);
+  // s = c tanh(raw / c): s' = tanh' raw', s'' = tanh' raw'' - 2 tanh tanh' raw'^2 / c.
+  const double th = TanhAccurate<Order::kEstrin>(Splat(raw * (1.0 / net.clamp)))[0];
+  const double dth = 1.0 - th * th;
+  const double s = net.clamp * th;
+  out[0] = s;
+  out[1] = Exp<Order::kEstrin>(Splat(s))[0];
+  out[2] = SumTree(t0) + bo[1];
+  out[3] = dth * d_raw;
+  out[4] = SumTree(t1);
+  out[5] = second ? dth * SumTree(raw2) - 2.0 * th * dth * d_raw * d_raw / net.clamp : 0.0;
+  out[6] = second ? SumTree(t2) : 0.0;
+}
+
 std::size_t ScratchDoubles(const Net& net) { return Scratch::Doubles(net); }
 
 }  // namespace
 
 const Table& GetTable() {
   static const Table table{SDDT_KERNEL_NAME, &ScratchDoubles, &ForwardChunk, &InverseChunk,
-                           &BackwardChunk, &TangentChunk};
+                           &BackwardChunk, &TangentChunk, &PointSubnet};
   return table;
 }
 

@@ -10,7 +10,8 @@
 // kernels run coupling by coupling over tiles of points held in SIMD registers (points in lanes).
 // A tape holds, per chunk and coupling, the updated coordinate before the coupling and the
 // conditioning one; the reverse pass recomputes the subnet from them (cheaper than storing its
-// layers, and the tape stays small enough for cache).
+// layers, and the tape stays small enough for cache). The single-point paths (point_subnet) put
+// a subnet's hidden units in the lanes instead, since one point cannot fill them.
 #include <cstddef>
 #include <cstdint>
 
@@ -55,7 +56,21 @@ struct Table {
                    double* per_point, std::int64_t ld, std::int64_t row0, double* scratch);
   // v: 2 x count inputs y in, F(y) out; dv: 2 x count tangents dy in, J_F(y) dy out.
   void (*tangent)(const Net& net, double* v, double* dv, int count, double* scratch);
+  // Subnet q at one conditioning value u, for the single-point paths (the policy's query):
+  // out = {s, exp(s), t, ds/du, dt/du, d2s/du2, d2t/du2}, vectorised over the hidden units
+  // instead of over points. The second derivatives only when `second` (else 0); s, exp(s), t and
+  // the first derivatives are the same bits either way. scratch: PointScratchDoubles(net)
+  // doubles, any alignment.
+  void (*point_subnet)(const Net& net, int q, double u, bool second, double* out, double* scratch);
 };
+
+// Scratch of point_subnet for every instruction set: two sets of value, first and second
+// derivative rows, each as long as the features or the hidden layer (the longer) padded to 8
+// lanes. (The kernels compute the same with their own copy: see the note at the top.)
+inline std::size_t PointScratchDoubles(const Net& net) {
+  const int longer = net.width > net.features() ? net.width : net.features();
+  return static_cast<std::size_t>(6) * static_cast<std::size_t>((longer + 7) / 8 * 8);
+}
 
 namespace baseline {
 const Table& GetTable();

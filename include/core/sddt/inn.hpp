@@ -131,6 +131,7 @@ struct InnWorkspace {
   std::vector<Eigen::MatrixX3d> layers;  // per hidden layer: value, d/du and d^2/du^2
   std::vector<Eigen::ArrayXd> post;      // per hidden layer: the activation's scratch
   Eigen::MatrixX3d features;             // subnet inputs, d/du and d^2/du^2
+  std::vector<double> kernel_scratch;    // the fast kernels' single-point subnet
 };
 
 class CouplingInn {
@@ -188,7 +189,10 @@ class CouplingInn {
   // Jacobian of F at y, its second derivatives at y (exact, forward mode on the subnets' scalar
   // input) and the Jacobian of F^-1 at x, accumulated step by step: a strongly bent F has a J_x_y
   // too ill-conditioned to invert (entries ~1e8, determinant exp(sum s) ~ 1). What the policy's
-  // Jacobian needs. noexcept: non-finite input gives non-finite output, never an exception.
+  // Jacobian needs. With the fast kernels (kernels() not kReference) each subnet runs vectorised
+  // over its hidden units (about 3 us per policy query at the fit's default architecture, 2 to 3
+  // times the reference's speed); the values are the same bits with or without the second
+  // derivatives. noexcept: non-finite input gives non-finite output, never an exception.
   // `ws` must be compatible with this network (IsCompatible).
   InnWorkspace MakeWorkspace() const;
   // True when ws has the buffers the single-point paths need: made by MakeWorkspace() of a network
