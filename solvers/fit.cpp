@@ -156,6 +156,16 @@ std::vector<Fallback> FallbackSchedules(const FitOptions& sized) {
   // It took 78 to 101 s on the dataset's poor fits, where the thorough continuation takes 35 to 50.
   wide.cost_vs_previous = 2.0;
   out.push_back(wide);
+  // 6. The same on subnets three times as wide (48 hidden units), for the shapes still poor on
+  //    32: leaves whose veins make narrow channels between deep sinuses. Wider is not better
+  //    everywhere (on an eagle and a cloud that the fifth schedule makes good, 48 units alone are
+  //    worse), so it comes last and only a better result is kept.
+  Fallback wider = wide;
+  wider.name = "wider continuation";
+  wider.options.architecture.width = std::max(sized.architecture.width, 48);
+  // 93 to 122 s on oak-leaf and the eagle, where the fifth schedule took 65 to 78.
+  wider.cost_vs_previous = 1.6;
+  out.push_back(wider);
   return out;
 }
 
@@ -519,11 +529,13 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
       const double left =
           options.max_time_in_seconds -
           std::chrono::duration<double>(schedule_start - start).count();
-      if (fallback.cost_vs_previous > 0.0 && left < fallback.cost_vs_previous * previous_seconds) {
+      const double needed = fallback.cost_vs_previous * previous_seconds;
+      if (fallback.cost_vs_previous > 0.0 && left < needed) {
         std::ostringstream note;
-        note << fallback.name << " skipped (about " << std::lround(fallback.cost_vs_previous * previous_seconds)
-             << " s needed, " << std::lround(std::max(0.0, left)) << " s of the time budget left)";
+        note << fallback.name << " skipped (about " << std::lround(needed) << " s needed, "
+             << std::lround(std::max(0.0, left)) << " s of the time budget left)";
         tried += (tried.empty() ? "" : "; ") + note.str();
+        previous_seconds = needed;  // what it would have taken: the next estimate builds on it
         continue;
       }
       const std::size_t first_row = s.log.size();

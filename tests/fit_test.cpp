@@ -179,6 +179,7 @@ TEST(Fit, TheFallbackRunsOnlyAfterAPoorVerdictAndNeverMakesTheFitWorse) {
   EXPECT_NE(poor.message.find("fine continuation"), std::string::npos) << poor.message;
   EXPECT_NE(poor.message.find("thorough continuation"), std::string::npos) << poor.message;
   EXPECT_NE(poor.message.find("wide continuation"), std::string::npos) << poor.message;
+  EXPECT_NE(poor.message.find("wider continuation"), std::string::npos) << poor.message;
   EXPECT_LE(poor.hausdorff_normalised, 1.02 * first.hausdorff_normalised);
   FitPoints(sketch, o, &again);
   EXPECT_NEAR(again.hausdorff_normalised, poor.hausdorff_normalised,
