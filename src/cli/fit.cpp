@@ -104,7 +104,7 @@ Command SetupFit(CLI::App& app) {
                 "After a poor verdict, do not rerun the fit with the fallback schedules (a longer "
                 "finish, correspondence targets spaced along the blurred curves, a finer "
                 "continuation on a larger network, then that with more least-squares evaluations "
-                "and respaced cycle samples, then that on wider subnets)");
+                "and respaced cycle samples, then that on wider subnets, twice)");
   sub->add_flag("--no-phases", o->no_phases,
                 "Re-assign sketch phases to the nearest cycle sample instead of optimising them");
   sub->add_option("--max-gap", o->max_gap, "Largest closing gap, as a fraction of the perimeter")

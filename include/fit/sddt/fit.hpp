@@ -83,8 +83,8 @@ struct FitOptions {
   // A bound on the length (Euclidean, in the network's parameters) of each correspondence stage's
   // first LBFGS step; 0: none. LBFGS starts with a unit step along minus the gradient, whose
   // length is the gradient's (about 4 from the default start): on 32 hidden units that step
-  // already takes the map out of the ones invertible on the cycle. Used by the last fallback
-  // schedule. LBFGS only: a build without NLopt runs these stages with Adam, which ignores it.
+  // already takes the map out of the ones invertible on the cycle. Used by the last two fallback
+  // schedules. LBFGS only: a build without NLopt runs these stages with Adam, which ignores it.
   double correspondence_first_step = 0.0;
   // The minimax finish's deterministic budget (work units, iterations) times this (its CPU safety
   // net twice as much); in (0, 1000].
@@ -93,7 +93,7 @@ struct FitOptions {
   // schedules in turn (a longer finish from the result; the correspondence targets spaced along
   // each blurred curve; that on 16 blocks with a finer continuation; that with five times the
   // correspondence evaluations and respaced cycle samples; that on 32 hidden units with the least
-  // squares' first step bounded), while the best result is
+  // squares' first step bounded; that on 48), while the best result is
   // poor and the budget lasts, and the better result is kept: a good verdict first, then the
   // smaller H (a candidate cut by the time limit is not kept). A good fit costs nothing more; an
   // explicit max_iterations runs one attempt. solvers/README.md has the measurements.
