@@ -165,7 +165,8 @@ std::vector<Fallback> FallbackSchedules(const FitOptions& sized) {
   wider.options.architecture.width = std::max(sized.architecture.width, 48);
   // 93 to 122 s on oak-leaf and the eagle, where the fifth schedule took 65 to 78.
   wider.cost_vs_previous = 1.6;
-  out.push_back(wider);
+  // A network already 48 wide would run the fifth schedule again, to the same result.
+  if (wider.options.architecture.width > wide.options.architecture.width) out.push_back(wider);
   return out;
 }
 
