@@ -1,6 +1,7 @@
 // The INN's fast kernels (every instruction set this CPU runs) against the reference
 // implementation: images, inverses, parameter gradients, input cotangents and per-point rows on
 // random networks and ragged batches, to tight tolerances; and repeatable results.
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -198,6 +199,15 @@ TEST(InnKernels, SinglePointPathsAgreeWithTheReference) {
         for (int m = 0; m < 2; ++m) EXPECT_LT(Difference(HF[m], HF_ref[m]), 1e-10) << k;
         ++checked;
       }
+      // Non-finite input gives non-finite output, as the reference's (noexcept: no exception).
+      Eigen::Vector2d y_nan;
+      Eigen::Matrix2d J_nan;
+      fast.InverseWithJacobian(Eigen::Vector2d(std::numeric_limits<double>::quiet_NaN(), 0.5),
+                               &y_nan, &J_nan, ws);
+      EXPECT_FALSE(y_nan.allFinite());
+      fast.InverseWithJacobian(Eigen::Vector2d(0.5, std::numeric_limits<double>::infinity()),
+                               &y_nan, &J_nan, ws);
+      EXPECT_FALSE(y_nan.allFinite());
     }
   }
   EXPECT_GT(checked, 0);
