@@ -4,7 +4,7 @@
 sddt_add_library(geometry SOURCES
   admissibility.cpp camera.cpp camera_io.cpp codecs.cpp crossings.cpp image_read.cpp input_file.cpp
   polyline_distance.cpp projector.cpp reader_fields.cpp scene_io.cpp silhouette.cpp sketch_input.cpp
-  sketch_io.cpp sketch_prep.cpp stroke_repair.cpp)
+  sketch_io.cpp sketch_prep.cpp stroke_repair.cpp jitter.cpp)
 target_link_libraries(sddt_geometry
   PUBLIC sddt_core
   PRIVATE CGAL::CGAL Boost::boost nlohmann_json::nlohmann_json

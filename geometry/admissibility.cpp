@@ -250,14 +250,24 @@ AdmissibilityReport CheckAdmissibility(const Eigen::Matrix2Xd& points,
     p = repaired.points;
     explicitly_closed = explicitly_closed || repaired.closed_at_crossing;
     known_simple = repaired.simple;
+    // Jitter smoothing moves every point, so it is always listed; of the local repairs, the
+    // first few.
     constexpr size_t kListed = 5;
-    for (size_t k = 0; k < report.repairs.size() && k < kListed; ++k)
-      report.warnings.push_back("repaired the stroke: " + report.repairs[k].description);
-    if (report.repairs.size() > kListed) {
+    size_t listed = 0, local = 0;
+    for (const StrokeRepair& r : report.repairs) {
+      const bool always = r.kind == StrokeRepair::Kind::kJitter;
+      if (!always) ++local;
+      if (always || local <= kListed) {
+        report.warnings.push_back("repaired the stroke: " + r.description);
+        ++listed;
+      }
+    }
+    if (report.repairs.size() > listed) {
       report.warnings.push_back(
-          "repaired the stroke: " + std::to_string(report.repairs.size() - kListed) +
+          "repaired the stroke: " + std::to_string(report.repairs.size() - listed) +
           " more repairs (listed in the JSON report)");
     }
+    for (const std::string& note : repaired.notes) report.warnings.push_back(note);
   }
   const int m = static_cast<int>(p.cols());
   report.points = m;

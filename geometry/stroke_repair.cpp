@@ -1,6 +1,6 @@
 // Repairs of a hand-drawn stroke: pen lifts joined, hesitation clusters merged, an overshoot cut
 // at its closing crossing, negligible loops cut off at their crossing, back-tracking spikes
-// removed. Each step is local and bounded by a threshold relative to the stroke's size, so a
+// removed, jitter smoothed. Each step is local and bounded by a threshold relative to the stroke's size, so a
 // crossing between distant parts of the stroke always survives for the admissibility check.
 #include "sddt/stroke_repair.hpp"
 
@@ -11,9 +11,12 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <tuple>
 
 #include "crossings_internal.hpp"
+#include "jitter_internal.hpp"
 #include "sddt/error.hpp"
+#include "sddt/polyline_distance.hpp"
 #include "sddt/sketch.hpp"
 #include "stroke_repair_internal.hpp"
 #include "text_internal.hpp"
@@ -27,6 +30,18 @@ constexpr int kMinHesitationPoints = 10;
 // A spike's two sides stay within this fraction of the distance from its tip.
 constexpr double kSpikeWidth = 0.3;
 constexpr int kSpikeSteps = 8;  // the walk from a tip, in steps of spike_length / kSpikeSteps
+// The smoother's largest window (half-width), as a fraction of the stroke's length.
+constexpr double kJitterWindow = 0.03;
+// A loop the smoothing leaves (between reordered points, at a corner) is at most this many sigma
+// or point spacings long; no drawn point may end up farther than kJitterFeatureSigmas from the
+// result (Gaussian noise reaches that once in millions of points).
+constexpr double kJitterLoopSigmas = 4.0;
+constexpr double kJitterLoopSpacings = 8.0;
+constexpr double kJitterFeatureSigmas = 5.0;
+// Where the smoothed stroke crosses itself, the points within this many of each crossing get
+// their drawn positions back, then twice as many, and so on, for at most kJitterKeepRounds.
+constexpr int kJitterKeepPoints = 2;
+constexpr int kJitterKeepRounds = 8;
 
 // Repairs are read by people: four digits.
 std::string Num(double v) { return internal::Num(v, 4); }
@@ -585,6 +600,112 @@ bool IsClosed(const Work& w, bool explicitly, double max_gap_fraction) {
   return perimeter > 0 && gap <= max_gap_fraction * perimeter;
 }
 
+// ---- jitter ------------------------------------------------------------------------------------
+// The last repair: the curve is closed and simple, so the smoother sees neither the defects above
+// nor a crossing. The smoothed curve can still cross itself: between points the jitter reordered
+// (one drawn a little behind the one before), where the estimates from either side of a corner
+// overlap, or across a notch narrower than the noise. There the stroke is kept as drawn: the
+// points around each crossing get their drawn positions back, over a stretch that doubles until
+// no crossing is left. Points are moved, never removed, so no feature can be cut off.
+void SmoothStrokeJitter(Work* w, double quantum, double diagonal,
+                        const StrokeRepairOptions& options, RepairedStroke* out) {
+  const double sigma = internal::EstimateJitter(w->p);
+  const double floor = std::max(options.jitter_quanta * quantum, options.jitter_min * diagonal);
+  if (!(sigma > floor)) return;
+  const int m = w->size();
+  double length = 0;
+  for (int k = 0; k < m; ++k)
+    length += (w->p[static_cast<size_t>((k + 1) % m)] - w->p[static_cast<size_t>(k)]).norm();
+  double largest = 0;
+  int where = -1;
+  std::vector<Eigen::Vector2d> smoothed =
+      internal::SmoothJitter(w->p, sigma, kJitterWindow * length, &largest, &where);
+  if (where < 0) return;
+  const Eigen::Vector2d most_moved = smoothed[static_cast<size_t>(where)];
+  // The smoother moves points across the curve, not along it, so points the jitter drew a little
+  // behind the one before stay behind, and estimates from either side of a corner overlap: loops
+  // a few noise widths or points long, cut off as any jitter loop (by their length only: a notch
+  // is narrow too). Sources here index the points before smoothing.
+  auto cut_loops = [&](double span) {
+    Work c;
+    for (int k = 0; k < m; ++k) {
+      c.p.push_back(smoothed[static_cast<size_t>(k)]);
+      c.src.push_back(k);
+    }
+    StrokeRepairOptions tiny = options;
+    tiny.loop_span = std::min(options.loop_span, span / length);
+    tiny.loop_area = 0;
+    RepairedStroke loops;
+    const bool simple = RemoveLoops(&c, true, diagonal, tiny, &loops) == std::optional<bool>(true);
+    return std::make_tuple(std::move(c), simple, loops.repairs.size());
+  };
+  auto [candidate, simple, loops_cut] =
+      cut_loops(std::max(kJitterLoopSigmas * sigma, kJitterLoopSpacings * length / m));
+  // A cut may not take away what was drawn (the tip of a notch or a stem whose sides the
+  // smoothing made cross): every drawn point stays within what the noise explains.
+  if (simple) {
+    Eigen::Matrix2Xd drawn(2, m), result(2, candidate.size());
+    for (int k = 0; k < m; ++k) drawn.col(k) = w->p[static_cast<size_t>(k)];
+    for (int k = 0; k < candidate.size(); ++k)
+      result.col(k) = candidate.p[static_cast<size_t>(k)];
+    simple = HausdorffPointsToPolyline(drawn, result).a_to_b <= kJitterFeatureSigmas * sigma;
+  }
+  if (!simple) std::tie(candidate, simple, loops_cut) = cut_loops(kJitterLoopSigmas * sigma);
+  // What still crosses is kept as drawn. A crossing point the loop cut inserted goes back to its
+  // segment's first point, which repeats the point before it: repeats are dropped.
+  int kept_count = 0;
+  for (int round = 0; round < kJitterKeepRounds && !simple; ++round) {
+    const int c_size = candidate.size();
+    Eigen::Matrix2Xd curve(2, c_size);
+    for (int k = 0; k < c_size; ++k) curve.col(k) = candidate.p[static_cast<size_t>(k)];
+    std::size_t total = 0;
+    bool truncated = false;
+    const std::vector<Crossing> crossings =
+        internal::FindCrossings(curve, true, internal::kMaxCrossingLocations, &total, &truncated);
+    simple = total == 0;
+    if (simple) break;
+    std::vector<char> restore(static_cast<size_t>(c_size), 0);
+    const int reach = kJitterKeepPoints << round;
+    for (const Crossing& c : crossings)
+      for (const int segment : {c.segment_i, c.segment_j})
+        for (int k = segment - reach; k <= segment + 1 + reach; ++k)
+          restore[static_cast<size_t>(((k % c_size) + c_size) % c_size)] = 1;
+    Work next;
+    for (int k = 0; k < c_size; ++k) {
+      const int from = candidate.src[static_cast<size_t>(k)];
+      next.Add(restore[static_cast<size_t>(k)] ? w->p[static_cast<size_t>(from)]
+                                               : candidate.p[static_cast<size_t>(k)],
+               from);
+    }
+    next.DropClosingRepeat();
+    kept_count = 0;
+    for (int k = 0; k < next.size(); ++k)
+      kept_count += next.p[static_cast<size_t>(k)] ==
+                    w->p[static_cast<size_t>(next.src[static_cast<size_t>(k)])];
+    candidate = std::move(next);
+  }
+  if (!simple) {
+    out->notes.push_back("jitter of about " + Num(sigma) +
+                         " was left as drawn: smoothing it would make the stroke cross itself");
+    return;
+  }
+  StrokeRepair r;
+  r.kind = StrokeRepair::Kind::kJitter;
+  r.point = most_moved;
+  r.size = sigma;
+  r.first = w->src.front();
+  r.last = w->src.back();
+  r.description = "smoothed jitter of about " + Num(sigma) + " (" + Num(sigma / diagonal * 100) +
+                  " % of the diagonal); the largest move, " + Num(largest) + ", at " + Pt(r.point);
+  if (loops_cut > 0) r.description += "; " + std::to_string(loops_cut) + " loops it left cut off";
+  if (kept_count > 0)
+    r.description += "; " + std::to_string(kept_count) +
+                     " points kept as drawn where the smoothed stroke would cross itself";
+  out->repairs.push_back(r);
+  for (int& from : candidate.src) from = w->src[static_cast<size_t>(from)];
+  *w = std::move(candidate);
+}
+
 }  // namespace
 
 void internal::CheckStrokeStarts(const std::vector<int>& stroke_starts, Eigen::Index n) {
@@ -612,6 +733,8 @@ const char* ToString(StrokeRepair::Kind kind) {
       return "hesitation";
     case StrokeRepair::Kind::kSpike:
       return "spike";
+    case StrokeRepair::Kind::kJitter:
+      return "jitter";
   }
   return "unknown";
 }
@@ -634,6 +757,10 @@ bool StrokeRepairOptions::IsValid(std::string* why) const {
     return fail("hesitation_radius must be in [0, 0.05], got " + Num(hesitation_radius));
   if (!in(stroke_gap, 0.0, 0.5))
     return fail("stroke_gap must be in [0, 0.5], got " + Num(stroke_gap));
+  if (!in(jitter_quanta, 0.0, 100.0))
+    return fail("jitter_quanta must be in [0, 100], got " + Num(jitter_quanta));
+  if (!in(jitter_min, 0.0, 0.05))
+    return fail("jitter_min must be in [0, 0.05], got " + Num(jitter_min));
   return true;
 }
 
@@ -664,6 +791,8 @@ RepairedStroke RepairStroke(const StrokeInput& input, const StrokeRepairOptions&
            ++pass)
         spikes = true;
       if (spikes) out.simple = RemoveLoops(&w, closed, diagonal, options, &out);
+      if (options.smooth_jitter && closed && out.simple == true)
+        SmoothStrokeJitter(&w, internal::CoordinateQuantum(input.points), diagonal, options, &out);
     }
   }
   out.points.resize(2, w.size());

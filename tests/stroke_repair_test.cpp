@@ -132,9 +132,11 @@ TEST(StrokeRepair, HandStrokesFromEveryOutlineAreAccepted) {
           << r.ToJson();
       EXPECT_GT((r.cleaned.colwise() - tip).colwise().norm().minCoeff(), 1e-9) << what;
       EXPECT_LE(HausdorffPointsToPolyline(r.cleaned, outline).a_to_b, 4.0 * h.jitter + 0.6) << what;
-      // As long as one lap of the same hand (an overshoot left in would add 2-6 %), less the
-      // stretch an undershoot did not draw, which the closing chord spans.
-      const double ratio = Perimeter(r.cleaned) / Perimeter(reference);
+      // As long as one lap of the same hand, repaired alike (an overshoot left in would add
+      // 2-6 %), less the stretch an undershoot did not draw, which the closing chord spans.
+      const AdmissibilityReport lap = CheckAdmissibility(reference);
+      ASSERT_TRUE(lap.admissible) << what << "\n" << Describe(lap);
+      const double ratio = Perimeter(r.cleaned) / Perimeter(lap.cleaned);
       (variant == 0 ? over_ratios : under_ratios).push_back(ratio);
       EXPECT_LE(ratio, 1.02) << what;
       // (At 1 px of jitter on 3 px samples the jitter loops cut off shorten it by up to 5 %.)
@@ -230,6 +232,107 @@ TEST(StrokeRepair, JitterLoopIsCutOffAndReported) {
   EXPECT_LT(loop.area, 0.5);
   EXPECT_GE(loop.first, 101);  // caller indices of the loop's points
   EXPECT_LE(loop.last, 104);
+}
+
+const StrokeRepair* FindKind(const AdmissibilityReport& r, StrokeRepair::Kind kind) {
+  for (const StrokeRepair& x : r.repairs)
+    if (x.kind == kind) return &x;
+  return nullptr;
+}
+
+TEST(StrokeRepair, JitterIsSmoothedAndCornersStaySharp) {
+  // The star (ten sharp corners) drawn one lap with 0.8 px of jitter at every pixel: one jitter
+  // repair whose size estimates the noise; the smoothed stroke is much nearer the outline than
+  // the stroke with the jitter left in, and every corner of the outline is still reached.
+  const Eigen::Matrix2Xd outline = Outline("star");
+  HandStrokeParams h;
+  h.points = static_cast<int>(Perimeter(outline));
+  h.jitter = 0.8;
+  h.seed = 3;
+  const Eigen::Matrix2Xd stroke = HandStroke(outline, h);
+  AdmissibilityOptions keep;
+  keep.repair.smooth_jitter = false;
+  const AdmissibilityReport r = CheckAdmissibility(stroke);
+  const AdmissibilityReport raw = CheckAdmissibility(stroke, keep);
+  ASSERT_TRUE(r.admissible) << Describe(r);
+  ASSERT_TRUE(raw.admissible) << Describe(raw);
+  EXPECT_EQ(Count(raw, StrokeRepair::Kind::kJitter), 0);
+  ASSERT_EQ(Count(r, StrokeRepair::Kind::kJitter), 1) << Describe(r);
+  const StrokeRepair& jitter = *FindKind(r, StrokeRepair::Kind::kJitter);
+  EXPECT_NEAR(jitter.size, h.jitter, 0.25 * h.jitter);
+  EXPECT_NE(jitter.description.find("smoothed jitter"), std::string::npos);
+  EXPECT_TRUE(std::any_of(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
+    return w.find("smoothed jitter") != std::string::npos;
+  })) << Describe(r);
+  // Nearer on the whole (the root mean square distance of the points) and at the worst point.
+  auto rms = [&outline](const Eigen::Matrix2Xd& curve) {
+    double sum = 0;
+    for (Eigen::Index k = 0; k < curve.cols(); ++k)
+      sum += std::pow(HausdorffPointsToPolyline(curve.col(k), outline).a_to_b, 2);
+    return std::sqrt(sum / static_cast<double>(curve.cols()));
+  };
+  const double smoothed = DistanceTo(r.cleaned, outline), kept = DistanceTo(raw.cleaned, outline);
+  const double rms_smoothed = rms(r.cleaned), rms_kept = rms(raw.cleaned);
+  std::printf(
+      "star, 0.8 px of jitter, from the outline: smoothed %.2f px (rms %.2f), as drawn %.2f px "
+      "(rms %.2f)\n",
+      smoothed, rms_smoothed, kept, rms_kept);
+  EXPECT_LT(rms_smoothed, 0.6 * rms_kept);
+  EXPECT_LT(smoothed, 0.8 * kept);
+  // The corners: the outline's points of extreme radius from its centroid (five tips, five inner
+  // corners), each within 2 px (2.5 sigma) of the smoothed stroke; a smoother that rounds
+  // corners misses the tips by 4-6 px here.
+  const Eigen::Vector2d centre = outline.rowwise().mean();
+  Eigen::Matrix2Xd corners(2, 10);
+  for (int sector = 0; sector < 10; ++sector) {
+    double best = sector % 2 ? 1e300 : -1e300;
+    for (Eigen::Index k = 0; k < outline.cols(); ++k) {
+      const Eigen::Vector2d d = outline.col(k) - centre;
+      const double a = std::atan2(d.y(), d.x()) + kPi;  // [0, 2 pi]
+      if (static_cast<int>(a / (2 * kPi) * 10) % 10 != sector) continue;
+      const double radius = d.norm();
+      if (sector % 2 ? radius < best : radius > best) {
+        best = radius;
+        corners.col(sector) = outline.col(k);
+      }
+    }
+  }
+  EXPECT_LE(HausdorffPointsToPolyline(corners, r.cleaned).a_to_b, 2.0);
+}
+
+TEST(StrokeRepair, ExactCurvesAndGridStaircasesAreNotSmoothed) {
+  // An exact ellipse: no noise to smooth.
+  AdmissibilityReport r = CheckAdmissibility(testing::Ellipse(3.0, 1.0, 500));
+  ASSERT_TRUE(r.admissible);
+  EXPECT_EQ(Count(r, StrokeRepair::Kind::kJitter), 0) << Describe(r);
+  // A pixel outline, at any scale and offset (its straight runs fit exactly, and it is on a grid).
+  const Eigen::Matrix2Xd star = Outline("star");
+  const Eigen::Matrix2Xd scaled = testing::Transformed(star, 0.01, Eigen::Vector2d(0.005, -3.0));
+  r = CheckAdmissibility(scaled);
+  ASSERT_TRUE(r.admissible);
+  EXPECT_EQ(Count(r, StrokeRepair::Kind::kJitter), 0) << Describe(r);
+  // A mouse stroke is on the pixel grid too: its jitter is smoothed only when it is well above
+  // the grid's staircase (jitter_quanta = 0.6 pixels by the estimate), unless the grid is not
+  // counted.
+  HandStrokeParams h;
+  h.points = static_cast<int>(Perimeter(star));
+  for (const double jitter : {0.3, 1.0}) {
+    h.jitter = jitter;
+    const Eigen::Matrix2Xd mouse = HandStroke(star, h).array().round().matrix();
+    r = CheckAdmissibility(mouse);
+    ASSERT_TRUE(r.admissible) << jitter << "\n" << Describe(r);
+    EXPECT_EQ(Count(r, StrokeRepair::Kind::kJitter), jitter > 0.5 ? 1 : 0) << jitter << "\n"
+                                                                            << Describe(r);
+    AdmissibilityOptions no_grid;
+    no_grid.repair.jitter_quanta = 0;
+    r = CheckAdmissibility(mouse, no_grid);
+    ASSERT_TRUE(r.admissible) << jitter;
+    EXPECT_EQ(Count(r, StrokeRepair::Kind::kJitter), 1) << jitter << "\n" << Describe(r);
+  }
+  // Exact polygons with corners a few points apart fit exactly inside their edges: not noise.
+  r = CheckAdmissibility(testing::Star(5, 1.0, 0.4));
+  ASSERT_TRUE(r.admissible);
+  EXPECT_EQ(Count(r, StrokeRepair::Kind::kJitter), 0) << Describe(r);
 }
 
 // A stroke and what it must be refused for.
@@ -371,6 +474,16 @@ TEST(StrokeRepair, InvalidOptionsAreRefused) {
   AdmissibilityOptions a;
   a.repair.loop_area = -1;
   EXPECT_THROW(CheckAdmissibility(testing::Circle(1.0, 50), a), InputError);
+  for (const double bad : {-1.0, 0.06, std::nan("")}) {
+    StrokeRepairOptions j;
+    j.jitter_min = bad;
+    EXPECT_FALSE(j.IsValid(&why)) << bad;
+    EXPECT_NE(why.find("jitter_min"), std::string::npos);
+  }
+  StrokeRepairOptions q;
+  q.jitter_quanta = 101;
+  EXPECT_FALSE(q.IsValid(&why));
+  EXPECT_NE(why.find("jitter_quanta"), std::string::npos);
 }
 
 TEST(SketchJson, StrokesAreRead) {
@@ -445,6 +558,15 @@ TEST_F(StrokeRepairCli, ValidateRepairsAndNoRepairRefuses) {
     EXPECT_FALSE(r["description"].get<std::string>().empty());
   }
   EXPECT_TRUE(overshoot) << repaired.out;
+  // 0.8 px of jitter, not on the pixel grid: smoothed, and reported once.
+  EXPECT_EQ(std::count_if(j["repairs"].begin(), j["repairs"].end(),
+                          [](const nlohmann::json& r) { return r["kind"] == "jitter"; }),
+            1)
+      << repaired.out;
+  const auto unsmoothed = Run("validate '" + path + "' --json --no-smooth-jitter");
+  ASSERT_EQ(unsmoothed.code, 0) << unsmoothed.out << unsmoothed.err;
+  EXPECT_EQ(unsmoothed.out.find("\"jitter\""), std::string::npos) << unsmoothed.out;
+  EXPECT_EQ(Run("validate '" + path + "' --repair-jitter-min 0.5").code, 2);
   const auto strict = Run("validate '" + path + "' --no-repair");
   EXPECT_EQ(strict.code, 3) << strict.out;
   EXPECT_NE(strict.out.find("not simple"), std::string::npos) << strict.out;

@@ -36,6 +36,18 @@ void AddRepairOptions(CLI::App* sub, StrokeRepairOptions* repair) {
                   "length")
       ->capture_default_str()
       ->transform(NumberIn(0.0, 0.5));
+  sub->add_flag_callback(
+      "--no-smooth-jitter", [repair]() { repair->smooth_jitter = false; },
+      "Leave a stroke's jitter as drawn (the other repairs still run)");
+  sub->add_option("--repair-jitter-quanta", repair->jitter_quanta,
+                  "Smooth jitter only above this many steps of the grid the points lie on (a "
+                  "pixel outline's staircase is not jitter)")
+      ->capture_default_str()
+      ->transform(NumberIn(0.0, 100.0));
+  sub->add_option("--repair-jitter-min", repair->jitter_min,
+                  "... and above this fraction of the diagonal")
+      ->capture_default_str()
+      ->transform(NumberIn(0.0, 0.05));
 }
 
 }  // namespace sddt::cli

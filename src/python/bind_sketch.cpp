@@ -247,8 +247,9 @@ Args:
     corner_angle: turning (degrees) above which a corner is reported as sharp.
     neck: report a narrow neck where the curve comes within this fraction of its size of itself.
     repair: True (the default thresholds), False (the strict check, --no-repair) or a dict of
-        thresholds {"loop_span", "loop_area", "spike", "hesitation", "closing", "stroke_gap"}
-        (fractions, as the --repair-* options).
+        thresholds {"loop_span", "loop_area", "spike", "hesitation", "closing", "stroke_gap",
+        "jitter_quanta", "jitter_min"} (as the --repair-* options) and "smooth_jitter" (bool,
+        False as --no-smooth-jitter).
 
 Returns:
     The report dict of `sddt validate --json`: "admissible", "closed", "gap", "simple",

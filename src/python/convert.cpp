@@ -221,16 +221,23 @@ AdmissibilityOptions AdmissibilityArgument(double max_gap, const py::handle& rep
     const std::pair<const char*, double*> fields[] = {
         {"loop_span", &r.loop_span},   {"loop_area", &r.loop_area},
         {"spike", &r.spike_length},    {"hesitation", &r.hesitation_radius},
-        {"closing", &r.closing_fraction}, {"stroke_gap", &r.stroke_gap}};
+        {"closing", &r.closing_fraction}, {"stroke_gap", &r.stroke_gap},
+        {"jitter_quanta", &r.jitter_quanta}, {"jitter_min", &r.jitter_min}};
     for (const auto& item : py::reinterpret_borrow<py::dict>(repair)) {
       const std::string key = py::str(item.first).cast<std::string>();
+      if (key == "smooth_jitter") {
+        if (!py::isinstance<py::bool_>(item.second))
+          throw InputError("repair['smooth_jitter']: expected True or False");
+        r.smooth_jitter = item.second.cast<bool>();
+        continue;
+      }
       double* field = nullptr;
       for (const auto& [name, target] : fields)
         if (key == name) field = target;
       if (field == nullptr) {
         throw InputError("repair: unknown key '" + key +
                          "' (expected loop_span, loop_area, spike, hesitation, closing, "
-                         "stroke_gap)");
+                         "stroke_gap, smooth_jitter, jitter_quanta, jitter_min)");
       }
       try {
         *field = item.second.cast<double>();

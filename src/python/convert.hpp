@@ -60,7 +60,8 @@ SketchArgument ToSketchArgument(const py::handle& value, const char* argument = 
 
 // The admissibility options of validate and fit: max_gap, and repair = True (the defaults),
 // False (off, the strict check) or a dict of thresholds {"loop_span", "loop_area", "spike",
-// "hesitation", "closing", "stroke_gap"}. Throws sddt::InputError naming a key it does not know.
+// "hesitation", "closing", "stroke_gap", "jitter_quanta", "jitter_min"} and the bool
+// "smooth_jitter". Throws sddt::InputError naming a key it does not know.
 AdmissibilityOptions AdmissibilityArgument(double max_gap, const py::handle& repair);
 
 // The report of `sddt validate --json` for this input: the same dict, source and input kind.

@@ -217,6 +217,25 @@ def test_errors_name_the_argument_and_the_file(tmp_path):
         sddt.rollout(sddt.Model.identity(1.0), [[1, 0, 0]], 1.0, method="euler")
 
 
+def test_jitter_is_smoothed_unless_turned_off():
+    # A circle of radius 200 drawn with 0.8 units of jitter (no grid): one "jitter" repair, as in
+    # `sddt validate`, whose size estimates the noise; repair={"smooth_jitter": False} keeps it.
+    rng = np.random.default_rng(4)
+    t = np.linspace(0.0, 2.0 * math.pi, 1200, endpoint=False)
+    drawn = 200.0 * np.c_[np.cos(t), np.sin(t)] + rng.normal(0.0, 0.8, (t.size, 2))
+    kinds = lambda report: [r["kind"] for r in report["repairs"]]
+    smoothed = sddt.validate(drawn)
+    assert smoothed["admissible"], smoothed
+    jitter = [r for r in smoothed["repairs"] if r["kind"] == "jitter"]
+    assert len(jitter) == 1 and 0.6 < jitter[0]["size"] < 1.0, smoothed["repairs"]
+    kept = sddt.validate(drawn, repair={"smooth_jitter": False})
+    assert "jitter" not in kinds(kept)
+    with pytest.raises(sddt.InputError, match="smooth_jitter"):
+        sddt.validate(drawn, repair={"smooth_jitter": 1.0})
+    with pytest.raises(sddt.InputError, match="jitter_min"):
+        sddt.validate(drawn, repair={"jitter_min": -1.0})
+
+
 def test_an_inadmissible_sketch_raises_with_its_report():
     with pytest.raises(sddt.InadmissibleSketch) as caught:
         sddt.fit(figure_eight())

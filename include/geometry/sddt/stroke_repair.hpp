@@ -2,7 +2,8 @@
 // Hand-drawn strokes: telling what a person meant from the noise of drawing it. A closed loop drawn
 // with a mouse or a finger overshoots or stops short of its start, carries jitter loops a fraction
 // of a pixel wide, pauses (a cluster of points) and jerks (a spike a few pixels long); the pen may
-// be lifted and the loop drawn in several strokes. RepairStroke removes exactly those, reporting
+// be lifted and the loop drawn in several strokes; and the hand trembles (jitter: noise at every
+// point). RepairStroke removes exactly those, reporting
 // each repair with its location and size, and leaves every crossing between distant parts of the
 // stroke (a figure-eight, a stroke traced twice, a real loop) for the admissibility check to
 // refuse. CheckAdmissibility runs it first (AdmissibilityOptions::repair), so `validate`, `fit`
@@ -39,25 +40,36 @@ struct StrokeRepairOptions {
   // Largest gap between the end of one stroke and the start of the next that is joined, as a
   // fraction of the joined stroke's length.
   double stroke_gap = 0.05;
+  // Jitter: when the stroke's estimated noise (a robust standard deviation of each point about a
+  // local quadratic through its neighbours) is above both jitter_quanta times the coordinate
+  // quantum (the step of the grid the input points lie on: 1 for pixels, 0 for points on no grid)
+  // and jitter_min of the diagonal, every point is moved onto a local-polynomial estimate of the
+  // curve, with windows chosen per point so that corners stay sharp. A pixel outline's staircase
+  // is quantisation (about 0.2-0.35 of a pixel by that estimate), not jitter, and stays as it is.
+  // The smoothing is skipped, with a note, when it would make the stroke cross itself.
+  bool smooth_jitter = true;
+  double jitter_quanta = 0.6;
+  double jitter_min = 2e-4;
 
   bool IsValid(std::string* why) const;
 };
 
 struct StrokeRepair {
-  enum class Kind { kJoin, kOvershoot, kLoop, kHesitation, kSpike };
+  enum class Kind { kJoin, kOvershoot, kLoop, kHesitation, kSpike, kJitter };
   Kind kind = Kind::kLoop;
   Eigen::Vector2d point = Eigen::Vector2d::Zero();  // where: crossing, cluster centre, tip, gap
   // join: the gap; overshoot: the length trimmed; loop: the loop's length; hesitation: the
-  // cluster's radius; spike: its length. Sketch units.
+  // cluster's radius; spike: its length; jitter: the estimated noise (a standard deviation), with
+  // `point` where the smoothing moved a point most. Sketch units.
   double size = 0;
   double area = 0;  // loop: the area it enclosed
   // The input points removed or replaced: first..last (indices into the points given to
   // RepairStroke; first > last wraps past the end, as an overshoot's trimmed ends do); -1 when
-  // none (a join).
+  // none (a join). Jitter: the first and last point of the stroke (every point may move).
   int first = -1, last = -1;
   std::string description;  // one line, with the numbers
 };
-// "join", "overshoot", "loop", "hesitation" or "spike".
+// "join", "overshoot", "loop", "hesitation", "spike" or "jitter".
 const char* ToString(StrokeRepair::Kind kind);
 
 struct RepairedStroke {
@@ -70,6 +82,7 @@ struct RepairedStroke {
   bool closed_at_crossing = false;
   std::vector<StrokeRepair> repairs;
   std::vector<std::string> errors;  // strokes too far apart to join
+  std::vector<std::string> notes;   // a repair considered and not made, and why
   // Whether the repaired stroke, closed, is a simple polygon, when the loop repair's last check
   // found out (CGAL's exact predicate); empty otherwise.
   std::optional<bool> simple;
