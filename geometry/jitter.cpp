@@ -122,8 +122,8 @@ bool CentreResidual(const std::vector<Eigen::Vector2d>& p, int i, double* residu
   double spread = 0;
   for (int k = -kNoiseNeighbours; k <= kNoiseNeighbours; ++k) {
     q[static_cast<size_t>(k + kNoiseNeighbours)] = p[static_cast<size_t>(((i + k) % n + n) % n)];
-    spread = std::max(spread, (q[static_cast<size_t>(k + kNoiseNeighbours)] -
-                               p[static_cast<size_t>(i)]).norm());
+    spread = std::max(
+        spread, (q[static_cast<size_t>(k + kNoiseNeighbours)] - p[static_cast<size_t>(i)]).norm());
   }
   const Eigen::Vector2d t = ChordDirection(q.front(), q.back());
   if (!(spread > 0) || t.isZero()) return false;
@@ -138,8 +138,7 @@ bool CentreResidual(const std::vector<Eigen::Vector2d>& p, int i, double* residu
   }
   const Eigen::Matrix3d m = a.transpose() * a;
   const Eigen::FullPivLU<Eigen::Matrix3d> lu(m);
-  if (lu.rank() < 3 || !(std::abs(lu.determinant()) > 1e-10 * std::pow(m.trace(), 3)))
-    return false;
+  if (lu.rank() < 3 || !(std::abs(lu.determinant()) > 1e-10 * std::pow(m.trace(), 3))) return false;
   const Eigen::Matrix<double, kWindow, 1> l = a * lu.solve(Eigen::Vector3d::Unit(0));
   kernel->assign(l.data(), l.data() + kWindow);
   *residual = v(kNoiseNeighbours) - l.dot(v);  // v at the centre is 0
@@ -201,7 +200,8 @@ std::vector<Eigen::Vector2d> Estimates(const std::vector<Eigen::Vector2d>& p, do
   std::vector<double> s(static_cast<size_t>(n) + 1, 0.0);
   for (int k = 0; k < n; ++k)
     s[static_cast<size_t>(k) + 1] =
-        s[static_cast<size_t>(k)] + (p[static_cast<size_t>((k + 1) % n)] - p[static_cast<size_t>(k)]).norm();
+        s[static_cast<size_t>(k)] +
+        (p[static_cast<size_t>((k + 1) % n)] - p[static_cast<size_t>(k)]).norm();
   const double length = s.back();
   const double h_min = std::max(2 * sigma, 2 * length / n);
   const double h_max = std::max(h_min, max_window);
@@ -257,9 +257,8 @@ std::vector<Eigen::Vector2d> Estimates(const std::vector<Eigen::Vector2d>& p, do
           double offset = 0, kernel = 0;
           Eigen::Vector2d normal;
           const Eigen::Vector2d& c = p[static_cast<size_t>(i)];
-          const bool ok = centred
-                              ? FitOffset<3>(q, w, c, tangent, h, &offset, &kernel, &normal)
-                              : FitOffset<2>(q, w, c, tangent, h, &offset, &kernel, &normal);
+          const bool ok = centred ? FitOffset<3>(q, w, c, tangent, h, &offset, &kernel, &normal)
+                                  : FitOffset<2>(q, w, c, tangent, h, &offset, &kernel, &normal);
           if (ok) {
             const double sd = sigma * kernel;
             lo = std::max(lo, offset - kIntervalHalfWidth * sd);

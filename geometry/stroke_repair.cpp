@@ -1,7 +1,8 @@
 // Repairs of a hand-drawn stroke: pen lifts joined, hesitation clusters merged, an overshoot cut
 // at its closing crossing, negligible loops cut off at their crossing, back-tracking spikes
-// removed, jitter smoothed. Each step is local and bounded by a threshold relative to the stroke's size, so a
-// crossing between distant parts of the stroke always survives for the admissibility check.
+// removed, jitter smoothed. Each step is local and bounded by a threshold relative to the stroke's
+// size, so a crossing between distant parts of the stroke always survives for the admissibility
+// check.
 #include "sddt/stroke_repair.hpp"
 
 #include <algorithm>
@@ -646,8 +647,7 @@ void SmoothStrokeJitter(Work* w, double quantum, double diagonal,
   if (simple) {
     Eigen::Matrix2Xd drawn(2, m), result(2, candidate.size());
     for (int k = 0; k < m; ++k) drawn.col(k) = w->p[static_cast<size_t>(k)];
-    for (int k = 0; k < candidate.size(); ++k)
-      result.col(k) = candidate.p[static_cast<size_t>(k)];
+    for (int k = 0; k < candidate.size(); ++k) result.col(k) = candidate.p[static_cast<size_t>(k)];
     simple = HausdorffPointsToPolyline(drawn, result).a_to_b <= kJitterFeatureSigmas * sigma;
   }
   if (!simple) std::tie(candidate, simple, loops_cut) = cut_loops(kJitterLoopSigmas * sigma);

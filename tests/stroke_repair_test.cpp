@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -322,7 +323,7 @@ TEST(StrokeRepair, ExactCurvesAndGridStaircasesAreNotSmoothed) {
     r = CheckAdmissibility(mouse);
     ASSERT_TRUE(r.admissible) << jitter << "\n" << Describe(r);
     EXPECT_EQ(Count(r, StrokeRepair::Kind::kJitter), jitter > 0.5 ? 1 : 0) << jitter << "\n"
-                                                                            << Describe(r);
+                                                                           << Describe(r);
     AdmissibilityOptions no_grid;
     no_grid.repair.jitter_quanta = 0;
     r = CheckAdmissibility(mouse, no_grid);
@@ -507,33 +508,45 @@ TEST(SketchJson, StrokesAreRead) {
 
 TEST(StrokeRepairFit, HandStrokesFitAsWellAsTheCleanOutline) {
   // The default fit of a hand-drawn stroke (a sample every pixel, at uneven gaps: sparser samples
-  // miss the sharp tips a fit is judged on; 4 % overshoot, 0.4 px of jitter, a hesitation, a
-  // 3 px spike) against the clean outline: within 10 % or 0.002 of the diagonal of the clean
-  // outline's own fit.
-  for (const std::string name : {"star", "whale"}) {
+  // miss the sharp tips a fit is judged on; 4 % overshoot, a hesitation, a 3 px spike) against
+  // the clean outline: within 10 % or 0.002 of the diagonal of the clean outline's own fit. At
+  // 0.8 and 1 px of jitter on the star this needs the jitter smoothed: as drawn, the fit follows
+  // the jitter (0.0035 and 0.0047) and its cycle reads as too short for the jittery stroke
+  // (verdict poor).
+  struct Case {
+    const char* name;
+    double jitter;
+  };
+  std::map<std::string, double> clean_h;
+  for (const Case c :
+       {Case{"star", 0.4}, Case{"star", 0.8}, Case{"star", 1.0}, Case{"whale", 0.4}}) {
+    const std::string name = c.name;
     const Eigen::Matrix2Xd outline = Outline(name);
     HandStrokeParams h;
     h.points = static_cast<int>(Perimeter(outline));
     h.start = 0.2;
     h.seed = 5;
     h.overshoot = 0.04;
-    h.jitter = 0.4;
+    h.jitter = c.jitter;
     h.hesitation_at = 0.3;
     h.spike = 3.0;
     const Eigen::Matrix2Xd stroke = HandStroke(outline, h);
     FitOptions options;
     options.seed = 0;
-    FitSummary clean_summary, stroke_summary;
-    const Model clean = Fit(SurfaceSketch::Prepare(outline), options, &clean_summary);
+    if (!clean_h.count(name)) {  // the clean outline's own fit, once per shape
+      const Model clean = Fit(SurfaceSketch::Prepare(outline), options, nullptr);
+      clean_h[name] = EvaluateCycle(clean, outline).hausdorff_normalised;
+    }
+    const double h_clean = clean_h[name];
+    FitSummary stroke_summary;
     const Model drawn = Fit(SurfaceSketch::Prepare(stroke), options, &stroke_summary);
-    const double h_clean = EvaluateCycle(clean, outline).hausdorff_normalised;
     const double h_drawn = EvaluateCycle(drawn, outline).hausdorff_normalised;
     std::printf(
-        "%s: H / diagonal against the clean outline: its own fit %.4f, the hand "
-        "stroke's %.4f\n",
-        name.c_str(), h_clean, h_drawn);
-    EXPECT_LE(h_drawn, std::max(1.1 * h_clean, h_clean + 0.002)) << name;
-    EXPECT_EQ(stroke_summary.verdict, FitVerdict::kGood) << name;
+        "%s, %.1f px of jitter: H / diagonal against the clean outline: its own fit %.4f, the "
+        "hand stroke's %.4f\n",
+        name.c_str(), c.jitter, h_clean, h_drawn);
+    EXPECT_LE(h_drawn, std::max(1.1 * h_clean, h_clean + 0.002)) << name << " " << c.jitter;
+    EXPECT_EQ(stroke_summary.verdict, FitVerdict::kGood) << name << " " << c.jitter;
   }
 }
 
