@@ -1,5 +1,6 @@
 // Geometry kernels: AABB-tree distance queries (1000 query points against closed polylines of 500
-// and 5000 segments), kd-tree nearest neighbours, admissibility and Hausdorff.
+// and 5000 segments), kd-tree nearest neighbours, admissibility (with the stroke repair, without
+// it, and on a jittery stroke with and without smoothing) and Hausdorff.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -83,6 +84,32 @@ BENCHMARK(BM_CheckAdmissibilityNoRepair)
     ->Arg(500)
     ->Arg(5000)
     ->Arg(2000000)
+    ->Unit(benchmark::kMillisecond);
+
+// A hand-drawn stroke: the ellipse above at 200 units (about 2000 long) with 0.8 units of
+// Gaussian jitter per coordinate, checked with the jitter smoothing (arg 1 = 1) and without it
+// (`--no-smooth-jitter`, the other repairs still on): what smoothing a stroke costs.
+void BM_CheckAdmissibilityJitteryStroke(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  Eigen::Matrix2Xd p = 200.0 * Ellipse(n);
+  std::uint64_t seed = 777;
+  auto uniform = [&seed] {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return (static_cast<double>(seed >> 11) + 0.5) * 0x1.0p-53;
+  };
+  for (int k = 0; k < n; ++k)
+    for (int r = 0; r < 2; ++r)  // Box-Muller
+      p(r, k) += 0.8 * std::sqrt(-2.0 * std::log(uniform())) *
+                 std::cos(2.0 * 3.14159265358979323846 * uniform());
+  sddt::AdmissibilityOptions options;
+  options.repair.smooth_jitter = state.range(1) != 0;
+  for (auto _ : state) benchmark::DoNotOptimize(sddt::CheckAdmissibility(p, options).admissible);
+}
+BENCHMARK(BM_CheckAdmissibilityJitteryStroke)
+    ->Args({600, 0})
+    ->Args({600, 1})
+    ->Args({2000, 0})
+    ->Args({2000, 1})
     ->Unit(benchmark::kMillisecond);
 
 void BM_HausdorffPolylines(benchmark::State& state) {
