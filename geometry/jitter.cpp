@@ -7,6 +7,7 @@
 #include "jitter_internal.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -118,7 +119,7 @@ bool CentreResidual(const std::vector<Eigen::Vector2d>& p, int i, double* residu
                     Eigen::Vector2d* normal, std::vector<double>* kernel) {
   const int n = static_cast<int>(p.size());
   constexpr int kWindow = 2 * kNoiseNeighbours + 1;
-  std::vector<Eigen::Vector2d> q(kWindow);
+  std::array<Eigen::Vector2d, kWindow> q;
   double spread = 0;
   for (int k = -kNoiseNeighbours; k <= kNoiseNeighbours; ++k) {
     q[static_cast<size_t>(k + kNoiseNeighbours)] = p[static_cast<size_t>(((i + k) % n + n) % n)];
@@ -158,12 +159,27 @@ double EstimateJitter(const std::vector<Eigen::Vector2d>& p) {
   const int stride = std::max(1, n / kMaxNoiseSamples);
   std::vector<double> scaled;
   std::vector<double> la, lb, c(kWindow + 1);
+  // With every point sampled, point i + 1's fit is the next step's point i: kept, not redone.
+  double rb = 0;
+  Eigen::Vector2d nb;
+  bool b_ok = false;
+  int b_index = -1;
   for (int i = 0; i < n; i += stride) {
-    double ra = 0, rb = 0;
-    Eigen::Vector2d na, nb;
-    if (!CentreResidual(p, i, &ra, &na, &la) || !CentreResidual(p, (i + 1) % n, &rb, &nb, &lb))
-      continue;
-    if (na.dot(nb) < 0) rb = -rb;  // the fits' normals point the same way
+    double ra = 0;
+    Eigen::Vector2d na;
+    bool a_ok;
+    if (b_index == i) {
+      std::swap(la, lb);
+      ra = rb;
+      na = nb;
+      a_ok = b_ok;
+    } else {
+      a_ok = CentreResidual(p, i, &ra, &na, &la);
+    }
+    b_index = (i + 1) % n;
+    b_ok = CentreResidual(p, b_index, &rb, &nb, &lb);
+    if (!a_ok || !b_ok) continue;
+    const double rb_aligned = na.dot(nb) < 0 ? -rb : rb;  // the fits' normals point one way
     // ra - rb as weights on the points i - K .. i + 1 + K.
     std::fill(c.begin(), c.end(), 0.0);
     c[kNoiseNeighbours] += 1;
@@ -175,7 +191,7 @@ double EstimateJitter(const std::vector<Eigen::Vector2d>& p) {
     double unit = 0;
     for (const double x : c) unit += x * x;
     if (unit <= 0.05) continue;
-    scaled.push_back(std::abs(ra - rb) / std::sqrt(unit));
+    scaled.push_back(std::abs(ra - rb_aligned) / std::sqrt(unit));
   }
   if (scaled.empty()) return 0;
   const auto mid = scaled.begin() + static_cast<std::ptrdiff_t>(scaled.size() / 2);
