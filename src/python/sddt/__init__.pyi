@@ -10,7 +10,7 @@ __version__: str
 _Path = Union[str, PathLike[str]]
 _Points = npt.ArrayLike  # (N, 2) or (N, 3) real numbers, points as rows
 _SketchLike = Union["Sketch", npt.ArrayLike, Sequence[npt.ArrayLike]]
-_Repair = Union[bool, dict[str, float]]
+_Repair = Union[bool, dict[str, Union[float, bool]]]  # thresholds, and "smooth_jitter"
 _Frame = Literal["surface", "world"]
 
 class Error(ValueError): ...
