@@ -20,6 +20,8 @@ constexpr int kNoiseNeighbours = 3;  // each side, for the noise estimate
 constexpr int kMaxNoiseSamples = 20000;
 constexpr double kExactFit = 0.01;   // of the median: a window the curve fits exactly
 constexpr double kExactShare = 0.1;  // more such windows than this share: not noise
+// Fewer points than this are never taken for a hand's stroke (a few clicked corners).
+constexpr int kMinJitterPoints = 64;
 constexpr int kMaxSidePoints = 64;
 constexpr double kWindowGrowth = 1.25;
 constexpr double kIntervalHalfWidth = 2.0;  // in standard deviations
@@ -148,25 +150,29 @@ bool CentreResidual(const std::vector<Eigen::Vector2d>& p, int i, double* residu
 
 }  // namespace
 
-double EstimateJitter(const std::vector<Eigen::Vector2d>& p) {
+double EstimateJitter(const std::vector<Eigen::Vector2d>& p, bool on_grid) {
   // Residuals about a local fit hold the fit's model error as well as the noise: a coarse exact
   // polygon (a circle in 40 points) leaves residuals of one sign. Model error changes slowly
   // along the curve and the noise does not, so the estimate is taken from the differences of
   // consecutive residuals, each divided by its own spread for unit noise (both fits' kernels).
   const int n = static_cast<int>(p.size());
+  if (n < kMinJitterPoints) return 0;
   constexpr int kWindow = 2 * kNoiseNeighbours + 1;
-  if (n < kWindow + 1) return 0;
+  // A point exactly on the line through its neighbours is exact data too (a polygon a few points
+  // per edge: no window of the fits lies inside an edge, but these points do). Not on a grid,
+  // where rounding puts a jittery stroke's points on such lines as often.
+  std::ptrdiff_t collinear = 0;
   const int stride = std::max(1, n / kMaxNoiseSamples);
   std::vector<double> scaled;
   std::vector<double> la, lb, c(kWindow + 1);
   // With every point sampled, point i + 1's fit is the next step's point i: kept, not redone.
   double rb = 0;
-  Eigen::Vector2d nb;
+  Eigen::Vector2d nb = Eigen::Vector2d::Zero();
   bool b_ok = false;
   int b_index = -1;
   for (int i = 0; i < n; i += stride) {
     double ra = 0;
-    Eigen::Vector2d na;
+    Eigen::Vector2d na = Eigen::Vector2d::Zero();
     bool a_ok;
     if (b_index == i) {
       std::swap(la, lb);
@@ -175,6 +181,13 @@ double EstimateJitter(const std::vector<Eigen::Vector2d>& p) {
       a_ok = b_ok;
     } else {
       a_ok = CentreResidual(p, i, &ra, &na, &la);
+    }
+    {
+      const Eigen::Vector2d& before = p[static_cast<size_t>((i + n - 1) % n)];
+      const Eigen::Vector2d& after = p[static_cast<size_t>((i + 1) % n)];
+      const Eigen::Vector2d u = p[static_cast<size_t>(i)] - before, v = after - before;
+      collinear +=
+          !on_grid && std::abs(u.x() * v.y() - u.y() * v.x()) <= 1e-12 * u.norm() * v.norm();
     }
     b_index = (i + 1) % n;
     b_ok = CentreResidual(p, b_index, &rb, &nb, &lb);
@@ -201,7 +214,8 @@ double EstimateJitter(const std::vector<Eigen::Vector2d>& p) {
   // without a corner, but every window inside an edge fits exactly. Noise fits no window exactly
   // (under 1 % of a normal's values lie within 1 % of its median absolute value).
   const auto exact = std::count_if(scaled.begin(), scaled.end(),
-                                   [median](double x) { return x <= kExactFit * median; });
+                                   [median](double x) { return x <= kExactFit * median; }) +
+                     collinear;
   if (static_cast<double>(exact) > kExactShare * static_cast<double>(scaled.size())) return 0;
   return 1.4826 * median;
 }

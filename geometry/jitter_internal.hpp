@@ -13,11 +13,15 @@ namespace sddt::internal {
 double CoordinateQuantum(const Eigen::Matrix2Xd& points);
 
 // A robust estimate of the noise across a closed curve (a standard deviation, in its units): the
-// median residual of each point about a local quadratic through its 7 neighbours on either side,
-// divided by the residual's own spread for unit noise and scaled by 1.4826 (the median absolute
-// value of a unit normal). At most 20 000 points, evenly spread, are used. 0 for fewer than 15
-// points.
-double EstimateJitter(const std::vector<Eigen::Vector2d>& closed_curve);
+// median of the differences of consecutive points' residuals about local quadratics through each
+// point and its 3 neighbours on either side, each divided by its own spread for unit noise and
+// scaled by 1.4826 (the median absolute value of a unit normal). Differences cancel the fits'
+// model error, which changes slowly along a curve. 0 (no noise) for fewer than 64 points, and
+// when more than a tenth of the windows fit exactly or (points `on_grid` aside, which rounding
+// puts on such lines) of the points lie exactly on the line through their neighbours (exact
+// data: a polygon, a pixel outline's straight runs). About
+// 20 000 points, evenly spread, are used at most.
+double EstimateJitter(const std::vector<Eigen::Vector2d>& closed_curve, bool on_grid);
 
 // The closed curve with each point moved onto a local-polynomial estimate of the curve without
 // noise of standard deviation `sigma`. Each point gets three estimates, from a window centred on
@@ -26,7 +30,8 @@ double EstimateJitter(const std::vector<Eigen::Vector2d>& closed_curve);
 // point spacings) while the estimates' intervals of +- 2 standard deviations still share a point,
 // up to `max_window` of arc length or 64 points on a side. The three are averaged with inverse
 // variance weights, so at a corner the side that does not straddle it dominates and the corner
-// stays sharp. A point moves at most 4 sigma. `moved` receives the largest move and its index.
+// stays sharp. A point moves at most 4 sigma. `largest_move` and `moved_most` (either may be null)
+// receive the largest move and its index.
 std::vector<Eigen::Vector2d> SmoothJitter(const std::vector<Eigen::Vector2d>& closed_curve,
                                           double sigma, double max_window, double* largest_move,
                                           int* moved_most);

@@ -605,28 +605,33 @@ bool IsClosed(const Work& w, bool explicitly, double max_gap_fraction) {
 // The last repair: the curve is closed and simple, so the smoother sees neither the defects above
 // nor a crossing. The smoothed curve can still cross itself: between points the jitter reordered
 // (one drawn a little behind the one before), where the estimates from either side of a corner
-// overlap, or across a notch narrower than the noise. There the stroke is kept as drawn: the
-// points around each crossing get their drawn positions back, over a stretch that doubles until
-// no crossing is left. Points are moved, never removed, so no feature can be cut off.
+// overlap, or across a notch narrower than the noise. Loops a few noise widths or point spacings
+// long are cut off, as any jitter loop; what still crosses gets its drawn positions back, over a
+// stretch that doubles until no crossing is left. Whatever the path, no drawn point may end up
+// farther from the result than the noise explains, or the stroke is left as drawn, with a note.
 void SmoothStrokeJitter(Work* w, double quantum, double diagonal,
                         const StrokeRepairOptions& options, RepairedStroke* out) {
-  const double sigma = internal::EstimateJitter(w->p);
+  const double sigma = internal::EstimateJitter(w->p, quantum > 0);
   const double floor = std::max(options.jitter_quanta * quantum, options.jitter_min * diagonal);
   if (!(sigma > floor)) return;
   const int m = w->size();
   double length = 0;
   for (int k = 0; k < m; ++k)
     length += (w->p[static_cast<size_t>((k + 1) % m)] - w->p[static_cast<size_t>(k)]).norm();
-  double largest = 0;
-  int where = -1;
-  std::vector<Eigen::Vector2d> smoothed =
-      internal::SmoothJitter(w->p, sigma, kJitterWindow * length, &largest, &where);
-  if (where < 0) return;
-  const Eigen::Vector2d most_moved = smoothed[static_cast<size_t>(where)];
-  // The smoother moves points across the curve, not along it, so points the jitter drew a little
-  // behind the one before stay behind, and estimates from either side of a corner overlap: loops
-  // a few noise widths or points long, cut off as any jitter loop (by their length only: a notch
-  // is narrow too). Sources here index the points before smoothing.
+  const std::vector<Eigen::Vector2d> smoothed =
+      internal::SmoothJitter(w->p, sigma, kJitterWindow * length, nullptr, nullptr);
+  Eigen::Matrix2Xd drawn(2, m);
+  for (int k = 0; k < m; ++k) drawn.col(k) = w->p[static_cast<size_t>(k)];
+  auto to_matrix = [](const Work& c) {
+    Eigen::Matrix2Xd x(2, c.size());
+    for (int k = 0; k < c.size(); ++k) x.col(k) = c.p[static_cast<size_t>(k)];
+    return x;
+  };
+  auto explains_drawing = [&](const Work& c) {
+    return HausdorffPointsToPolyline(drawn, to_matrix(c)).a_to_b <= kJitterFeatureSigmas * sigma;
+  };
+  // Loops cut by their length only (a notch is narrow too). Sources here index the points before
+  // smoothing.
   auto cut_loops = [&](double span) {
     Work c;
     for (int k = 0; k < m; ++k) {
@@ -642,28 +647,20 @@ void SmoothStrokeJitter(Work* w, double quantum, double diagonal,
   };
   auto [candidate, simple, loops_cut] =
       cut_loops(std::max(kJitterLoopSigmas * sigma, kJitterLoopSpacings * length / m));
-  // A cut may not take away what was drawn (the tip of a notch or a stem whose sides the
-  // smoothing made cross): every drawn point stays within what the noise explains.
-  if (simple) {
-    Eigen::Matrix2Xd drawn(2, m), result(2, candidate.size());
-    for (int k = 0; k < m; ++k) drawn.col(k) = w->p[static_cast<size_t>(k)];
-    for (int k = 0; k < candidate.size(); ++k) result.col(k) = candidate.p[static_cast<size_t>(k)];
-    simple = HausdorffPointsToPolyline(drawn, result).a_to_b <= kJitterFeatureSigmas * sigma;
-  }
-  if (!simple) std::tie(candidate, simple, loops_cut) = cut_loops(kJitterLoopSigmas * sigma);
+  // A longer cut may take away what was drawn (the tip of a notch or of a stem whose sides the
+  // smoothing made cross): then only the shortest loops are cut.
+  if (!simple || !explains_drawing(candidate))
+    std::tie(candidate, simple, loops_cut) = cut_loops(kJitterLoopSigmas * sigma);
   // What still crosses is kept as drawn. A crossing point the loop cut inserted goes back to its
   // segment's first point, which repeats the point before it: repeats are dropped.
-  int kept_count = 0;
-  for (int round = 0; round < kJitterKeepRounds && !simple; ++round) {
-    const int c_size = candidate.size();
-    Eigen::Matrix2Xd curve(2, c_size);
-    for (int k = 0; k < c_size; ++k) curve.col(k) = candidate.p[static_cast<size_t>(k)];
+  for (int round = 0; round <= kJitterKeepRounds && !simple; ++round) {
     std::size_t total = 0;
     bool truncated = false;
-    const std::vector<Crossing> crossings =
-        internal::FindCrossings(curve, true, internal::kMaxCrossingLocations, &total, &truncated);
+    const std::vector<Crossing> crossings = internal::FindCrossings(
+        to_matrix(candidate), true, internal::kMaxCrossingLocations, &total, &truncated);
     simple = total == 0;
-    if (simple) break;
+    if (simple || round == kJitterKeepRounds) break;
+    const int c_size = candidate.size();
     std::vector<char> restore(static_cast<size_t>(c_size), 0);
     const int reach = kJitterKeepPoints << round;
     for (const Crossing& c : crossings)
@@ -678,23 +675,34 @@ void SmoothStrokeJitter(Work* w, double quantum, double diagonal,
                from);
     }
     next.DropClosingRepeat();
-    kept_count = 0;
-    for (int k = 0; k < next.size(); ++k)
-      kept_count += next.p[static_cast<size_t>(k)] ==
-                    w->p[static_cast<size_t>(next.src[static_cast<size_t>(k)])];
     candidate = std::move(next);
   }
-  if (!simple) {
-    out->notes.push_back("jitter of about " + Num(sigma) +
-                         " was left as drawn: smoothing it would make the stroke cross itself");
+  if (!simple || !explains_drawing(candidate)) {
+    out->notes.push_back("jitter of about " + Num(sigma) + " was left as drawn: smoothing it " +
+                         (simple ? "would move the stroke away from what was drawn"
+                                 : "would make the stroke cross itself"));
     return;
+  }
+  // What the result did, point by point: moved, or kept as drawn although the smoother moved it.
+  double largest = 0;
+  Eigen::Vector2d most_moved = candidate.p.front();
+  int kept_count = 0;
+  for (int k = 0; k < candidate.size(); ++k) {
+    const size_t from = static_cast<size_t>(candidate.src[static_cast<size_t>(k)]);
+    const double moved = (candidate.p[static_cast<size_t>(k)] - w->p[from]).norm();
+    if (moved > largest) {
+      largest = moved;
+      most_moved = candidate.p[static_cast<size_t>(k)];
+    }
+    kept_count += moved == 0 && smoothed[from] != w->p[from];
   }
   StrokeRepair r;
   r.kind = StrokeRepair::Kind::kJitter;
   r.point = most_moved;
   r.size = sigma;
-  r.first = w->src.front();
-  r.last = w->src.back();
+  // Every point may move; sources run backwards through a stroke joined reversed.
+  r.first = *std::min_element(w->src.begin(), w->src.end());
+  r.last = *std::max_element(w->src.begin(), w->src.end());
   r.description = "smoothed jitter of about " + Num(sigma) + " (" + Num(sigma / diagonal * 100) +
                   " % of the diagonal); the largest move, " + Num(largest) + ", at " + Pt(r.point);
   if (loops_cut > 0) r.description += "; " + std::to_string(loops_cut) + " loops it left cut off";

@@ -330,10 +330,14 @@ TEST(StrokeRepair, ExactCurvesAndGridStaircasesAreNotSmoothed) {
     ASSERT_TRUE(r.admissible) << jitter;
     EXPECT_EQ(Count(r, StrokeRepair::Kind::kJitter), 1) << jitter << "\n" << Describe(r);
   }
-  // Exact polygons with corners a few points apart fit exactly inside their edges: not noise.
-  r = CheckAdmissibility(testing::Star(5, 1.0, 0.4));
-  ASSERT_TRUE(r.admissible);
-  EXPECT_EQ(Count(r, StrokeRepair::Kind::kJitter), 0) << Describe(r);
+  // Exact polygons with corners a few points apart: their edges' points lie exactly on the line
+  // through their neighbours, or whole windows fit exactly; a few clicked corners are too few
+  // points to tell noise by.
+  for (const int per_edge : {3, 7, 8, 20}) {
+    r = CheckAdmissibility(testing::Star(5, 1.0, 0.4, per_edge));
+    ASSERT_TRUE(r.admissible) << per_edge;
+    EXPECT_EQ(Count(r, StrokeRepair::Kind::kJitter), 0) << per_edge << "\n" << Describe(r);
+  }
 }
 
 // A stroke and what it must be refused for.

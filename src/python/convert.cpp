@@ -226,9 +226,11 @@ AdmissibilityOptions AdmissibilityArgument(double max_gap, const py::handle& rep
     for (const auto& item : py::reinterpret_borrow<py::dict>(repair)) {
       const std::string key = py::str(item.first).cast<std::string>();
       if (key == "smooth_jitter") {
-        if (!py::isinstance<py::bool_>(item.second))
-          throw InputError("repair['smooth_jitter']: expected True or False");
-        r.smooth_jitter = item.second.cast<bool>();
+        // Python's bool or numpy's (np.True_ is not a Python bool).
+        const bool is_bool = py::isinstance<py::bool_>(item.second) ||
+                             py::isinstance(item.second, py::module_::import("numpy").attr("bool_"));
+        if (!is_bool) throw InputError("repair['smooth_jitter']: expected True or False");
+        r.smooth_jitter = py::bool_(item.second);
         continue;
       }
       double* field = nullptr;

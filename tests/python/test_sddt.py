@@ -230,6 +230,7 @@ def test_jitter_is_smoothed_unless_turned_off():
     assert len(jitter) == 1 and 0.6 < jitter[0]["size"] < 1.0, smoothed["repairs"]
     kept = sddt.validate(drawn, repair={"smooth_jitter": False})
     assert "jitter" not in kinds(kept)
+    assert "jitter" not in kinds(sddt.validate(drawn, repair={"smooth_jitter": np.False_}))
     with pytest.raises(sddt.InputError, match="smooth_jitter"):
         sddt.validate(drawn, repair={"smooth_jitter": 1.0})
     with pytest.raises(sddt.InputError, match="jitter_min"):

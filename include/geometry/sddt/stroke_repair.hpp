@@ -45,8 +45,10 @@ struct StrokeRepairOptions {
   // quantum (the step of the grid the input points lie on: 1 for pixels, 0 for points on no grid)
   // and jitter_min of the diagonal, every point is moved onto a local-polynomial estimate of the
   // curve, with windows chosen per point so that corners stay sharp. A pixel outline's staircase
-  // is quantisation (about 0.2-0.35 of a pixel by that estimate), not jitter, and stays as it is.
-  // The smoothing is skipped, with a note, when it would make the stroke cross itself.
+  // and its straight runs fit exactly: it is quantisation, not jitter, and stays as it is. Where
+  // the smoothed stroke would cross itself, short loops are cut off and the rest is kept as drawn;
+  // when that cannot be done without moving the stroke away from what was drawn, the stroke is
+  // left as drawn, with a note.
   bool smooth_jitter = true;
   double jitter_quanta = 0.6;
   double jitter_min = 2e-4;
