@@ -230,7 +230,7 @@ AdmissibilityOptions AdmissibilityArgument(double max_gap, const py::handle& rep
         const bool is_bool = py::isinstance<py::bool_>(item.second) ||
                              py::isinstance(item.second, py::module_::import("numpy").attr("bool_"));
         if (!is_bool) throw InputError("repair['smooth_jitter']: expected True or False");
-        r.smooth_jitter = py::bool_(item.second);
+        r.smooth_jitter = PyObject_IsTrue(item.second.ptr()) == 1;
         continue;
       }
       double* field = nullptr;
