@@ -689,10 +689,12 @@ void SmoothStrokeJitter(Work* w, double quantum, double diagonal,
   int kept_count = 0;
   for (int k = 0; k < candidate.size(); ++k) {
     const size_t from = static_cast<size_t>(candidate.src[static_cast<size_t>(k)]);
-    const double moved = (candidate.p[static_cast<size_t>(k)] - w->p[from]).norm();
+    const Eigen::Vector2d& at = candidate.p[static_cast<size_t>(k)];
+    if (at != smoothed[from] && at != w->p[from]) continue;  // a crossing a loop cut inserted
+    const double moved = (at - w->p[from]).norm();
     if (moved > largest) {
       largest = moved;
-      most_moved = candidate.p[static_cast<size_t>(k)];
+      most_moved = at;
     }
     kept_count += moved == 0 && smoothed[from] != w->p[from];
   }
