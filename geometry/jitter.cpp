@@ -316,23 +316,12 @@ std::vector<Eigen::Vector2d> Estimates(const std::vector<Eigen::Vector2d>& p, do
 }  // namespace
 
 std::vector<Eigen::Vector2d> SmoothJitter(const std::vector<Eigen::Vector2d>& p, double sigma,
-                                          double max_window, double* largest_move,
-                                          int* moved_most) {
-  const int n = static_cast<int>(p.size());
-  if (largest_move) *largest_move = 0;
-  if (moved_most) *moved_most = -1;
-  if (n < 8 || !(sigma > 0)) return p;
+                                          double max_window) {
+  if (p.size() < 8 || !(sigma > 0)) return p;
   std::vector<Eigen::Vector2d> out = Estimates(p, sigma, max_window);
-  for (int i = 0; i < n; ++i) {
-    Eigen::Vector2d& estimate = out[static_cast<size_t>(i)];
-    const Eigen::Vector2d move = estimate - p[static_cast<size_t>(i)];
-    if (move.norm() > kMaxMove * sigma)
-      estimate = p[static_cast<size_t>(i)] + move * (kMaxMove * sigma / move.norm());
-    const double moved = (estimate - p[static_cast<size_t>(i)]).norm();
-    if (largest_move && moved > *largest_move) {
-      *largest_move = moved;
-      if (moved_most) *moved_most = i;
-    }
+  for (size_t i = 0; i < p.size(); ++i) {
+    const Eigen::Vector2d move = out[i] - p[i];
+    if (move.norm() > kMaxMove * sigma) out[i] = p[i] + move * (kMaxMove * sigma / move.norm());
   }
   return out;
 }

@@ -30,10 +30,8 @@ double EstimateJitter(const std::vector<Eigen::Vector2d>& closed_curve, bool on_
 // point spacings) while the estimates' intervals of +- 2 standard deviations still share a point,
 // up to `max_window` of arc length or 64 points on a side. The three are averaged with inverse
 // variance weights, so at a corner the side that does not straddle it dominates and the corner
-// stays sharp. A point moves at most 4 sigma. `largest_move` and `moved_most` (either may be null)
-// receive the largest move and its index.
+// stays sharp. A point moves at most 4 sigma.
 std::vector<Eigen::Vector2d> SmoothJitter(const std::vector<Eigen::Vector2d>& closed_curve,
-                                          double sigma, double max_window, double* largest_move,
-                                          int* moved_most);
+                                          double sigma, double max_window);
 
 }  // namespace sddt::internal

@@ -59,6 +59,11 @@ struct Work {
     p.push_back(x);
     src.push_back(from);
   }
+  Eigen::Matrix2Xd Matrix() const {
+    Eigen::Matrix2Xd m(2, size());
+    for (int k = 0; k < size(); ++k) m.col(k) = p[static_cast<size_t>(k)];
+    return m;
+  }
   // A closed stroke does not repeat its first point at the end; true when one was dropped.
   bool DropClosingRepeat() {
     if (p.size() < 2 || p.back() != p.front()) return false;
@@ -271,8 +276,7 @@ void TrimOvershoot(Work* w, double max_gap_fraction, const StrokeRepairOptions& 
     --tail_begin;
   if (tail_begin < head_end + 1) return;  // too few segments to tell a head from a tail
 
-  Eigen::Matrix2Xd p(2, n);
-  for (int k = 0; k < n; ++k) p.col(k) = w->p[static_cast<size_t>(k)];
+  const Eigen::Matrix2Xd p = w->Matrix();
   const std::vector<Crossing> hits = internal::CrossingsBetween(p, 0, head_end, tail_begin, n - 1);
   if (!hits.empty()) {
     // The crossing that keeps the most of the stroke; any others left near it are jitter loops.
@@ -373,8 +377,7 @@ bool RemoveLoopsOnce(Work* w, bool closed, double diagonal, const StrokeRepairOp
   simple->reset();
   const int m = w->size();
   if (m < 4) return false;
-  Eigen::Matrix2Xd p(2, m);
-  for (int k = 0; k < m; ++k) p.col(k) = w->p[static_cast<size_t>(k)];
+  const Eigen::Matrix2Xd p = w->Matrix();
   if (closed && internal::IsSimplePolygon(p)) {
     *simple = true;
     return false;
@@ -615,20 +618,12 @@ void SmoothStrokeJitter(Work* w, double quantum, double diagonal,
   const double floor = std::max(options.jitter_quanta * quantum, options.jitter_min * diagonal);
   if (!(sigma > floor)) return;
   const int m = w->size();
-  double length = 0;
-  for (int k = 0; k < m; ++k)
-    length += (w->p[static_cast<size_t>((k + 1) % m)] - w->p[static_cast<size_t>(k)]).norm();
+  const Eigen::Matrix2Xd drawn = w->Matrix();
+  const double length = Perimeter(drawn);
   const std::vector<Eigen::Vector2d> smoothed =
-      internal::SmoothJitter(w->p, sigma, kJitterWindow * length, nullptr, nullptr);
-  Eigen::Matrix2Xd drawn(2, m);
-  for (int k = 0; k < m; ++k) drawn.col(k) = w->p[static_cast<size_t>(k)];
-  auto to_matrix = [](const Work& c) {
-    Eigen::Matrix2Xd x(2, c.size());
-    for (int k = 0; k < c.size(); ++k) x.col(k) = c.p[static_cast<size_t>(k)];
-    return x;
-  };
+      internal::SmoothJitter(w->p, sigma, kJitterWindow * length);
   auto explains_drawing = [&](const Work& c) {
-    return HausdorffPointsToPolyline(drawn, to_matrix(c)).a_to_b <= kJitterFeatureSigmas * sigma;
+    return HausdorffPointsToPolyline(drawn, c.Matrix()).a_to_b <= kJitterFeatureSigmas * sigma;
   };
   // Loops cut by their length only (a notch is narrow too). Sources here index the points before
   // smoothing.
@@ -657,7 +652,7 @@ void SmoothStrokeJitter(Work* w, double quantum, double diagonal,
     std::size_t total = 0;
     bool truncated = false;
     const std::vector<Crossing> crossings = internal::FindCrossings(
-        to_matrix(candidate), true, internal::kMaxCrossingLocations, &total, &truncated);
+        candidate.Matrix(), true, internal::kMaxCrossingLocations, &total, &truncated);
     simple = total == 0;
     if (simple || round == kJitterKeepRounds) break;
     const int c_size = candidate.size();
@@ -805,8 +800,7 @@ RepairedStroke RepairStroke(const StrokeInput& input, const StrokeRepairOptions&
         SmoothStrokeJitter(&w, internal::CoordinateQuantum(input.points), diagonal, options, &out);
     }
   }
-  out.points.resize(2, w.size());
-  for (int k = 0; k < w.size(); ++k) out.points.col(k) = w.p[static_cast<size_t>(k)];
+  out.points = w.Matrix();
   out.source = w.src;
   return out;
 }
