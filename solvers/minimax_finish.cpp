@@ -190,7 +190,8 @@ BackendResult RunMinimaxFinish(BackendContext& context, const Eigen::VectorXd& x
     }
     // Stops before an iteration (costing about as much as the last) would pass the budget.
     const double iteration_start = ThreadCpuSeconds();
-    if (iteration_start - cpu_start + last_iteration > options.max_cpu_seconds) {
+    if (options.max_cpu_seconds > 0.0 &&
+        iteration_start - cpu_start + last_iteration > options.max_cpu_seconds) {
       stop = "CPU budget";
       break;
     }

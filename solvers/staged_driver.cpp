@@ -125,7 +125,7 @@ std::function<BackendResult(BackendContext&, const Eigen::VectorXd&)> MakeMinima
     MinimaxFinishOptions finish;
     const double scale = context.options().finish_budget_scale;
     if (scale != 1.0) {
-      // The deterministic budget (work units, iterations) scales; the CPU safety net scales twice
+      // The deterministic budget (work units, iterations) scales; a CPU cap, if one is set, twice
       // as much, so that it stays a net on a slow or loaded machine and not the budget.
       finish.work_units *= scale;
       finish.max_iterations = static_cast<int>(std::lround(finish.max_iterations * scale));

@@ -138,9 +138,9 @@ TEST(Fit, DeterministicForASeed) {
 
 // The fallback after a poor verdict (FitOptions::fallback): a good fit runs no fallback (no log
 // row, no note, the same fit as without it); a poor one (here: a tolerance no fit can meet) runs
-// the fallback schedules, keeps a result no worse than the first attempt's and says so. (The
-// minimax finish's CPU safety net can stop a finish an iteration early on a loaded machine, so
-// two runs are compared by their H, within 2 %, not bit for bit.)
+// the fallback schedules, keeps a result no worse than the first attempt's and says so. Every
+// budget is deterministic (work units and iterations; the time limit is far away), so equal
+// runs are equal bit for bit on any machine and under any load.
 TEST(Fit, TheFallbackRunsOnlyAfterAPoorVerdictAndNeverMakesTheFitWorse) {
   FitOptions o = SmallOptions("default");
   o.max_iterations = 0;  // an explicit budget covers one attempt: no fallback
@@ -154,15 +154,14 @@ TEST(Fit, TheFallbackRunsOnlyAfterAPoorVerdictAndNeverMakesTheFitWorse) {
     return rows;
   };
   FitSummary good, good_without;
-  FitPoints(sketch, o, &good);
+  const Model good_model = FitPoints(sketch, o, &good);
   ASSERT_EQ(good.verdict, FitVerdict::kGood) << good.FullReport();
   EXPECT_EQ(fallback_rows(good), 0);
   EXPECT_EQ(good.message.find("fallback"), std::string::npos) << good.message;
   FitOptions off = o;
   off.fallback = false;
-  FitPoints(sketch, off, &good_without);
-  EXPECT_NEAR(good_without.hausdorff_normalised, good.hausdorff_normalised,
-              0.02 * good.hausdorff_normalised);
+  EXPECT_EQ(FitPoints(sketch, off, &good_without).parameters, good_model.parameters);
+  EXPECT_EQ(good_without.hausdorff_normalised, good.hausdorff_normalised);
   EXPECT_EQ(fallback_rows(good_without), 0);
 
   o.verdict.max_hausdorff_normalised = 1e-9;  // poor whatever the fit
@@ -171,7 +170,7 @@ TEST(Fit, TheFallbackRunsOnlyAfterAPoorVerdictAndNeverMakesTheFitWorse) {
   FitPoints(sketch, off, &first);
   ASSERT_EQ(first.verdict, FitVerdict::kPoor);
   EXPECT_EQ(fallback_rows(first), 0);
-  FitPoints(sketch, o, &poor);
+  const Model poor_model = FitPoints(sketch, o, &poor);
   EXPECT_EQ(poor.verdict, FitVerdict::kPoor);
   EXPECT_GT(fallback_rows(poor), 0);
   EXPECT_NE(poor.message.find("poor verdict, fallbacks: longer finish"), std::string::npos)
@@ -180,10 +179,9 @@ TEST(Fit, TheFallbackRunsOnlyAfterAPoorVerdictAndNeverMakesTheFitWorse) {
   EXPECT_NE(poor.message.find("thorough continuation"), std::string::npos) << poor.message;
   EXPECT_NE(poor.message.find("wide continuation"), std::string::npos) << poor.message;
   EXPECT_NE(poor.message.find("wider continuation"), std::string::npos) << poor.message;
-  EXPECT_LE(poor.hausdorff_normalised, 1.02 * first.hausdorff_normalised);
-  FitPoints(sketch, o, &again);
-  EXPECT_NEAR(again.hausdorff_normalised, poor.hausdorff_normalised,
-              0.02 * poor.hausdorff_normalised);
+  EXPECT_LE(poor.hausdorff_normalised, first.hausdorff_normalised);
+  EXPECT_EQ(FitPoints(sketch, o, &again).parameters, poor_model.parameters);
+  EXPECT_EQ(again.hausdorff_normalised, poor.hausdorff_normalised);
 }
 
 TEST(Fit, RefusesInadmissibleSketchesAndBadOptions) {

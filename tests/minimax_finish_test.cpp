@@ -172,7 +172,6 @@ TEST(MinimaxFinish, LowersTheExactHausdorffDistanceOfAnEarlySmoothResult) {
     const double h0 = problem.ExactHausdorff(x0).value;
     const std::unique_ptr<SimplexQpSolver> dual = MakeDual(name);
     MinimaxFinishOptions finish;
-    finish.max_cpu_seconds = 30.0;  // the iterations decide (a loaded machine must not)
     const BackendResult result = RunMinimaxFinish(context, x0, *dual, finish);
     SCOPED_TRACE(result.message);
     EXPECT_NE(result.termination, FitTermination::kFailure);
