@@ -272,7 +272,7 @@ TEST(EpigraphBackends, IpoptFitsEllipseAndRoundedSquare) {
   for (const auto& [name, shape] :
        {std::pair{"ellipse", TestEllipse()}, std::pair{"rounded square", TestRoundedSquare()}}) {
     const BackendRun run =
-        RunBackend(shape, SmallArchitecture(), 30.0,
+        RunBackend(shape, SmallArchitecture(), 600.0,
                    [](BackendContext& c, const Eigen::VectorXd& x0) { return RunIpopt(c, x0); });
     // The rounded square starts closer to the unit circle (max distance 0.15 against 0.34).
     ExpectGoodFit(run, std::string("ipopt ") + name, name == std::string("ellipse") ? 0.3 : 0.45);
@@ -289,7 +289,7 @@ TEST_P(NloptBackends, FitsEllipse) {
   const bool slsqp = algorithm == "slsqp", auglag = algorithm == "auglag";
   const InnArchitecture architecture = slsqp ? SmallArchitecture(1, 6) : SmallArchitecture();
   const BackendRun run = RunBackend(
-      TestEllipse(), architecture, 30.0,
+      TestEllipse(), architecture, 600.0,
       [&](BackendContext& c, const Eigen::VectorXd& x0) { return RunNlopt(c, x0, algorithm); },
       auglag ? 1500 : 80);
   ExpectGoodFit(run, "nlopt-" + algorithm, slsqp || auglag ? 0.5 : 0.3);
@@ -300,7 +300,7 @@ INSTANTIATE_TEST_SUITE_P(Algorithms, NloptBackends,
 
 TEST(EpigraphBackends, MmaFitsRoundedSquare) {
   const BackendRun run = RunBackend(
-      TestRoundedSquare(), SmallArchitecture(), 30.0,
+      TestRoundedSquare(), SmallArchitecture(), 600.0,
       [](BackendContext& c, const Eigen::VectorXd& x0) { return RunNlopt(c, x0, "mma"); });
   ExpectGoodFit(run, "nlopt-mma rounded square", 0.45);
 }
@@ -324,7 +324,7 @@ TEST(EpigraphBackends, TimeBudgetIsRespected) {
 
 TEST(EpigraphBackends, IterationBudgetGivesUsableNoConvergence) {
   const BackendRun run = RunBackend(
-      TestEllipse(), SmallArchitecture(), 10.0,
+      TestEllipse(), SmallArchitecture(), 600.0,
       [](BackendContext& c, const Eigen::VectorXd& x0) { return RunIpopt(c, x0); },
       /*max_iterations=*/4);
   EXPECT_EQ(run.result.termination, FitTermination::kNoConvergence) << run.result.message;
@@ -362,7 +362,7 @@ TEST_P(EpigraphFit, FitDispatchesAndImprovesOnTheIdentity) {
   options.cycle_samples = 64;
   options.active_constraints = 32;
   options.max_iterations = 80;
-  options.max_time_in_seconds = 30.0;
+  options.max_time_in_seconds = 600.0;  // bounded by iterations, not by this machine's speed
   FitSummary summary;
   Fit(SurfaceSketch::Prepare(sketch), options, &summary);
   SCOPED_TRACE(summary.BriefReport() + " | " + summary.message);

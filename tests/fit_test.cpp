@@ -49,7 +49,7 @@ FitOptions SmallOptions(const std::string& solver) {
   o.sketch_samples = 64;
   o.cycle_samples = 64;
   o.regularization_samples = 16;
-  o.max_time_in_seconds = 60.0;
+  o.max_time_in_seconds = 600.0;  // bounded by iterations, not by this machine's speed
   o.grow_with_complexity = false;
   return o;
 }

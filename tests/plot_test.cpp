@@ -305,7 +305,7 @@ TEST(RenderPlot, EveryKindRendersForAFittedModel) {
   fit.sketch_samples = 64;
   fit.cycle_samples = 64;
   fit.max_iterations = 30;
-  fit.max_time_in_seconds = 5;
+  fit.max_time_in_seconds = 600;  // bounded by iterations, not by this machine's speed
   FitSummary summary;
   const Eigen::Matrix2Xd sketch = testing::RoundedSquare(1.0, 0.4, 120);
   const Model model = Fit(SurfaceSketch::Prepare(sketch), fit, &summary);

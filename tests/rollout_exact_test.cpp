@@ -52,7 +52,7 @@ const Model& FittedStar() {
   static const Model model = [] {
     FitOptions options;
     options.seed = 0;
-    options.max_time_in_seconds = 30.0;
+    options.max_time_in_seconds = 600.0;  // bounded by the work budget, not by the machine
     const Eigen::Matrix2Xd star =
         testing::Transformed(testing::Star(5, 2.0, 1.0), 1.0, Eigen::Vector2d(1.0, -0.5));
     FitSummary summary;

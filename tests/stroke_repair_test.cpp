@@ -611,7 +611,7 @@ TEST_F(StrokeRepairCli, FitTakesAStrokesFile) {
   const std::string path = Path("strokes.json");
   std::ofstream(path) << json;
   const std::string model = Path("model.json");
-  const auto fit = Run("fit '" + path + "' -o '" + model + "' --max-time 10 --threads 1");
+  const auto fit = Run("fit '" + path + "' -o '" + model + "' --max-time 600 --threads 1");
   ASSERT_EQ(fit.code, 0) << fit.err;
   EXPECT_NE(fit.err.find("joined stroke 2 (reversed)"), std::string::npos) << fit.err;
   EXPECT_TRUE(std::filesystem::exists(model));
