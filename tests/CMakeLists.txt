@@ -46,7 +46,7 @@ if(SDDT_WITH_PYTHON)
     execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so
                     OUTPUT_VARIABLE ubsan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
     list(APPEND python_env "LD_PRELOAD=${asan_runtime}:${ubsan_runtime}"
-                "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1" "SDDT_SANITIZED=1")
+                "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
     set(python_suites sddt)
   endif()
   foreach(suite ${python_suites})

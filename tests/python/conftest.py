@@ -7,10 +7,6 @@ import pytest
 SOURCE_DIR = os.environ.get("SDDT_SOURCE_DIR",
                             os.path.dirname(os.path.dirname(os.path.dirname(__file__))))
 CLI = os.environ.get("SDDT_CLI", os.path.join(SOURCE_DIR, "build", "sddt"))
-# The sanitized build (about 10 times slower): there the minimax finish's CPU safety net, not its
-# work budget, ends a fit, so a fit's last iterations depend on timing and bit-for-bit comparisons
-# of two fits are not meaningful (the release build makes them).
-SANITIZED = os.environ.get("SDDT_SANITIZED") == "1"
 
 
 def data(*parts):

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import sddt
-from conftest import CLI, SANITIZED, SOURCE_DIR, data, run_cli
+from conftest import CLI, SOURCE_DIR, data, run_cli
 
 
 def circle(n=200, radius=1.0, centre=(0.0, 0.0)):
@@ -36,8 +36,6 @@ def test_fit_gives_the_cli_model_bit_for_bit(pentagon_cli_model):
                               threads=1)
     assert summary["verdict"] == "good", summary["verdict_reasons"]
     assert model.parameters.dtype == np.float64
-    if SANITIZED:
-        pytest.skip("bit-for-bit comparisons of fits run in the release build (conftest.py)")
     assert np.array_equal(model.parameters, cli.parameters)
     assert np.array_equal(model.cycle(256), cli.cycle(256))
     assert model.info()["normalisation"] == cli.info()["normalisation"]
@@ -294,9 +292,8 @@ def test_fits_in_two_threads_match_and_release_the_gil():
         t.join()
     span = ticks[-1] - ticks[0]
     assert len(ticks) > 0.3 * span / 0.01, (len(ticks), span)
-    if not SANITIZED:  # see conftest.py
-        for a, b in zip(results, sequential):
-            assert np.array_equal(a.parameters, b.parameters)
+    for a, b in zip(results, sequential):
+        assert np.array_equal(a.parameters, b.parameters)
 
 
 def test_ctrl_c_stops_a_fit():
