@@ -86,8 +86,8 @@ struct FitOptions {
   // already takes the map out of the ones invertible on the cycle. Used by the last two fallback
   // schedules. LBFGS only: a build without NLopt runs these stages with Adam, which ignores it.
   double correspondence_first_step = 0.0;
-  // The minimax finish's deterministic budget (work units, iterations) times this (its CPU safety
-  // net twice as much); in (0, 1000].
+  // The minimax finish's deterministic budget (work units, iterations) times this; in
+  // (0, 1000].
   double finish_budget_scale = 1.0;
   // Default solver: after a poor verdict (FitSummary::verdict), the fit is tried again with the fallback
   // schedules in turn (a longer finish from the result; the correspondence targets spaced along
