@@ -622,8 +622,12 @@ void SmoothStrokeJitter(Work* w, double quantum, double diagonal,
   const double length = Perimeter(drawn);
   const std::vector<Eigen::Vector2d> smoothed =
       internal::SmoothJitter(w->p, sigma, kJitterWindow * length);
+  // Every drawn point within what the noise explains of the result (one direction only).
   auto explains_drawing = [&](const Work& c) {
-    return HausdorffPointsToPolyline(drawn, c.Matrix()).a_to_b <= kJitterFeatureSigmas * sigma;
+    const PolylineDistance to_result(c.Matrix());
+    for (Eigen::Index k = 0; k < drawn.cols(); ++k)
+      if (!(to_result.Distance(drawn.col(k)) <= kJitterFeatureSigmas * sigma)) return false;
+    return true;
   };
   // Loops cut by their length only (a notch is narrow too). Sources here index the points before
   // smoothing.
@@ -643,9 +647,10 @@ void SmoothStrokeJitter(Work* w, double quantum, double diagonal,
   auto [candidate, simple, loops_cut] =
       cut_loops(std::max(kJitterLoopSigmas * sigma, kJitterLoopSpacings * length / m));
   // A longer cut may take away what was drawn (the tip of a notch or of a stem whose sides the
-  // smoothing made cross): then only the shortest loops are cut.
-  if (!simple || !explains_drawing(candidate))
-    std::tie(candidate, simple, loops_cut) = cut_loops(kJitterLoopSigmas * sigma);
+  // smoothing made cross): then only the shortest loops are cut. `explained` holds for the
+  // candidate as long as it is this first one.
+  const bool explained = simple && explains_drawing(candidate);
+  if (!explained) std::tie(candidate, simple, loops_cut) = cut_loops(kJitterLoopSigmas * sigma);
   // What still crosses is kept as drawn. A crossing point the loop cut inserted goes back to its
   // segment's first point, which repeats the point before it: repeats are dropped.
   for (int round = 0; round <= kJitterKeepRounds && !simple; ++round) {
@@ -672,7 +677,7 @@ void SmoothStrokeJitter(Work* w, double quantum, double diagonal,
     next.DropClosingRepeat();
     candidate = std::move(next);
   }
-  if (!simple || !explains_drawing(candidate)) {
+  if (!simple || !(explained || explains_drawing(candidate))) {
     out->notes.push_back("jitter of about " + Num(sigma) + " was left as drawn: smoothing it " +
                          (simple ? "would move the stroke away from what was drawn"
                                  : "would make the stroke cross itself"));

@@ -169,7 +169,6 @@ BackendResult RunMinimaxFinish(BackendContext& context, const Eigen::VectorXd& x
   std::map<int, double> warm;  // the last accepted multipliers, by term
   double lambda = -1.0;
   int iterations = 0, accepted = 0, dual_iterations = 0, jacobians = 0, evaluations = 0;
-  double last_iteration = 0.0;
   std::string stop = "work budget", last_status = "not run";
   bool converged = false;
   const std::string name = dual.name();
@@ -186,13 +185,6 @@ BackendResult RunMinimaxFinish(BackendContext& context, const Eigen::VectorXd& x
   while (iterations < iteration_budget) {
     if (context.TimeUp()) {
       stop = context.StoppedByUser() ? "stopped" : "time limit";
-      break;
-    }
-    // Stops before an iteration (costing about as much as the last) would pass the budget.
-    const double iteration_start = ThreadCpuSeconds();
-    if (options.max_cpu_seconds > 0.0 &&
-        iteration_start - cpu_start + last_iteration > options.max_cpu_seconds) {
-      stop = "CPU budget";
       break;
     }
     ++iterations;
@@ -305,7 +297,6 @@ BackendResult RunMinimaxFinish(BackendContext& context, const Eigen::VectorXd& x
       problem.AddWorstCyclePoints(x, exchange);
       merit = Evaluate(problem, x, &terms, &reg_gradient);
     }
-    last_iteration = ThreadCpuSeconds() - iteration_start;
     std::ostringstream row;
     row << name << " iteration " << iterations << " (" << L << " live, lambda " << lambda
         << ", ratio " << ratio << ")";

@@ -93,13 +93,11 @@ struct MinimaxFinishOptions {
   // The deterministic budget: work units of P x (points evaluated), the set-up counted as 5 P N
   // and each iteration as P (N + max_live^2 / 4) for the N points of the finish's problem
   // (measured on this machine at about 4e8 units per CPU second, solvers/README.md); 0: none.
+  // No cap on CPU time besides: any makes the result depend on the machine and its load (a 3 s
+  // cap, three times what this budget costs here, bound on a CI machine 3.4 times slower and gave
+  // the same seed H differing by 2.3 %; one at 0.9 s by up to 4 % under load). The fit's
+  // wall-clock limit (FitOptions::max_time_in_seconds) still bounds the finish.
   double work_units = 4e8;
-  // An optional cap on the finish's thread CPU time (set-up included); 0: none. Off by default:
-  // any CPU cap makes the result depend on the machine and its load (a 3 s cap, three times what
-  // the work budget costs here, bound on a CI machine 3.4 times slower and gave the same seed H
-  // differing by 2.3 %; one at 0.9 s by up to 4 % under load). The work budget above is the same
-  // everywhere, and the fit's wall-clock limit (FitOptions::max_time_in_seconds) still bounds it.
-  double max_cpu_seconds = 0.0;
   int max_live = 128;             // at most this many live terms (the largest)
   double live_margin = 0.5;       // live: terms >= (1 - margin) * the largest
   double phase_weight = 1.0;      // W on the live phases (theta: 1)

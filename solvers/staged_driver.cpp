@@ -125,11 +125,9 @@ std::function<BackendResult(BackendContext&, const Eigen::VectorXd&)> MakeMinima
     MinimaxFinishOptions finish;
     const double scale = context.options().finish_budget_scale;
     if (scale != 1.0) {
-      // The deterministic budget (work units, iterations) scales; a CPU cap, if one is set, twice
-      // as much, so that it stays a net on a slow or loaded machine and not the budget.
+      // The deterministic budget (work units, iterations) scales.
       finish.work_units *= scale;
       finish.max_iterations = static_cast<int>(std::lround(finish.max_iterations * scale));
-      finish.max_cpu_seconds *= 2.0 * scale;
     }
     return RunMinimaxFinish(context, x, *dual, finish);
   };
