@@ -4,7 +4,11 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -235,6 +239,56 @@ TEST(InnKernels, RepeatableAndTapesReusable) {
   Eigen::VectorXd grad3;
   switched.Backward(tape, g, &grad3);
   EXPECT_EQ(grad3, grad1);
+}
+
+// The batched passes run on worker threads kept between passes. Whatever the thread count, in
+// whatever order counts follow each other, from several calling threads at once and in a forked
+// child (which has none of the parent's workers), every pass gives the one-thread result bit for
+// bit.
+TEST(InnKernels, KeptWorkersGiveOneThreadResultsBitForBit) {
+  const InnArchitecture arch = Arch(8, 16, 1, 6, Activation::kTanh);
+  CouplingInn inn(arch, 1);
+  inn.Initialise(4, 0.3);
+  inn.set_threads(1);
+  const Eigen::Matrix2Xd y = RandomPoints(1300, 1.5, 31), g = RandomPoints(1300, 1.0, 32);
+  InnTape tape;
+  const Eigen::Matrix2Xd x1 = inn.Forward(y, nullptr, nullptr, &tape);
+  Eigen::VectorXd grad1;
+  Eigen::Matrix2Xd gy1;
+  inn.Backward(tape, g, &grad1, &gy1);
+  // Passes with 1 to 5 threads, each count after every other (a pool grown, then partly idle).
+  auto passes = [&](CouplingInn net, int rounds) {
+    int mismatches = 0;
+    InnTape t;
+    Eigen::VectorXd grad;
+    Eigen::Matrix2Xd gy;
+    for (int r = 0; r < rounds; ++r) {
+      net.set_threads(1 + (r * 3) % 5);
+      mismatches += net.Forward(y, nullptr, nullptr, &t) != x1;
+      net.Backward(t, g, &grad, &gy);
+      mismatches += grad != grad1 || gy != gy1;
+      mismatches += net.Inverse(x1) != inn.Inverse(x1);
+    }
+    return mismatches;
+  };
+  EXPECT_EQ(passes(inn, 25), 0);
+  std::vector<int> mismatches(3, -1);
+  std::vector<std::thread> callers;
+  for (int c = 0; c < 3; ++c)
+    callers.emplace_back([&, c] { mismatches[static_cast<size_t>(c)] = passes(inn, 15); });
+  for (std::thread& t : callers) t.join();
+  EXPECT_EQ(mismatches, std::vector<int>(3, 0));
+  // A forked child: its first pass must not wait for workers it does not have.
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    alarm(120);  // a hang fails the test instead of stalling the suite
+    _exit(passes(inn, 5) == 0 ? 0 : 1);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status)) << "the child was killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
 }
 
 TEST(InnKernels, NonFiniteInputGivesNonFiniteOutput) {

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "inn_kernels.hpp"
+#include "pass_workers.hpp"
 #include "sddt/constants.hpp"
 #include "sddt/error.hpp"
 
@@ -508,18 +509,9 @@ namespace {
 template <typename Body>
 void ForEachChunk(int threads, Eigen::Index chunks, const Body& body) {
   const int n = static_cast<int>(std::max<Eigen::Index>(1, std::min<Eigen::Index>(threads, chunks)));
-  auto work = [&](int worker) {
+  internal::RunOnPassWorkers(n, [&](int worker) {
     for (Eigen::Index c = worker; c < chunks; c += n) body(c, worker);
-  };
-  if (n == 1) {
-    work(0);
-    return;
-  }
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(n - 1));
-  for (int w = 1; w < n; ++w) pool.emplace_back(work, w);
-  work(0);
-  for (std::thread& t : pool) t.join();
+  });
 }
 
 int Workers(int threads, Eigen::Index chunks) {
