@@ -1,6 +1,7 @@
 // The INN's fast kernels (every instruction set this CPU runs) against the reference
 // implementation: images, inverses, parameter gradients, input cotangents and per-point rows on
 // random networks and ragged batches, to tight tolerances; and repeatable results.
+#include <cstdlib>
 #include <limits>
 #include <random>
 #include <string>
@@ -244,7 +245,7 @@ TEST(InnKernels, RepeatableAndTapesReusable) {
 // The batched passes run on worker threads kept between passes. Whatever the thread count, in
 // whatever order counts follow each other, from several calling threads at once and in a forked
 // child (which has none of the parent's workers), every pass gives the one-thread result bit for
-// bit.
+// bit; and a forked child that exits without a pass exits cleanly.
 TEST(InnKernels, KeptWorkersGiveOneThreadResultsBitForBit) {
   const InnArchitecture arch = Arch(8, 16, 1, 6, Activation::kTanh);
   CouplingInn inn(arch, 1);
@@ -287,6 +288,16 @@ TEST(InnKernels, KeptWorkersGiveOneThreadResultsBitForBit) {
   }
   int status = 0;
   ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status)) << "the child was killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  // A child that runs no pass and exits normally: its exit must not join the parent's workers.
+  const pid_t quiet = fork();
+  ASSERT_GE(quiet, 0);
+  if (quiet == 0) {
+    alarm(120);
+    std::exit(0);
+  }
+  ASSERT_EQ(waitpid(quiet, &status, 0), quiet);
   ASSERT_TRUE(WIFEXITED(status)) << "the child was killed by signal " << WTERMSIG(status);
   EXPECT_EQ(WEXITSTATUS(status), 0);
 }

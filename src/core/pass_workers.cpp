@@ -7,7 +7,6 @@
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
-#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -44,8 +43,11 @@ class PassWorkers {
 
   void Run(int workers, const std::function<void(int)>& work) {
     while (static_cast<int>(threads_.size()) < workers - 1) {
+      // A new worker waits for the next pass, not for the first one: only this thread moves
+      // generation_, so its value now is the one the worker must see change.
       const int index = static_cast<int>(threads_.size()) + 1;
-      threads_.emplace_back([this, index] { Loop(index); });
+      const std::uint64_t start = generation_.load(std::memory_order_relaxed);
+      threads_.emplace_back([this, index, start] { Loop(index, start); });
     }
     {
       const std::lock_guard<std::mutex> lock(mutex_);
@@ -64,14 +66,22 @@ class PassWorkers {
     } catch (...) {
       own = std::current_exception();
     }
-    while (remaining_.load(std::memory_order_acquire) > 0) Relax();
+    // Workers woken from their sleep take tens of microseconds; past the spin, give the core
+    // away in case one of them waits for it.
+    const auto until = std::chrono::steady_clock::now() + kSpin;
+    while (remaining_.load(std::memory_order_acquire) > 0) {
+      if (std::chrono::steady_clock::now() < until) {
+        Relax();
+      } else {
+        std::this_thread::yield();
+      }
+    }
     if (own) std::rethrow_exception(own);
     if (error_) std::rethrow_exception(error_);
   }
 
  private:
-  void Loop(int index) {
-    std::uint64_t seen = 0;
+  void Loop(int index, std::uint64_t seen) {
     for (;;) {
       std::uint64_t now = generation_.load(std::memory_order_acquire);
       const auto until = std::chrono::steady_clock::now() + kSpin;
@@ -122,13 +132,18 @@ void RunOnPassWorkers(int workers, const std::function<void(int)>& work) {
     work(0);
     return;
   }
-  thread_local std::unique_ptr<PassWorkers> pool;
-  if (pool && pool->pid() != getpid()) {
-    // A forked child has the parent's pool but none of its threads: leave it, never join them.
-    static_cast<void>(pool.release());
-  }
-  if (!pool) pool = std::make_unique<PassWorkers>();
-  pool->Run(workers, work);
+  // A forked child has the parent's pool but none of its threads: it leaves that pool alone
+  // (never joins those threads, not even at exit) and makes its own.
+  struct Holder {
+    PassWorkers* pool = nullptr;
+    ~Holder() {
+      if (pool && pool->pid() == getpid()) delete pool;
+    }
+  };
+  thread_local Holder holder;
+  if (holder.pool && holder.pool->pid() != getpid()) holder.pool = nullptr;
+  if (!holder.pool) holder.pool = new PassWorkers();
+  holder.pool->Run(workers, work);
 }
 
 }  // namespace sddt::internal
