@@ -1,5 +1,6 @@
 #include "command.hpp"
 
+#include <malloc.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -130,6 +131,16 @@ class StdoutToStderr {
   std::streambuf* saved_;
 };
 
+// The minimax finish allocates and frees buffers of tens of megabytes on every iteration (the live
+// terms' Jacobian rows and their scaled copies). Above glibc's mmap threshold each was a fresh
+// mapping, faulted in and zeroed page by page by the kernel: 6 to 10 % of a paper shape's whole
+// fit (bench/results/process_overheads/). Kept in the heap they are reused. 32 MiB is the largest
+// threshold glibc takes. The programs' choice only: the libraries never change the allocator.
+void KeepLargeBuffersInTheHeap() {
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 128 << 20);
+}
+
 }  // namespace
 
 std::vector<CommandEntry>& Registry() {
@@ -172,6 +183,7 @@ CLI::Option* OutputDirectory(CLI::Option* option, std::vector<std::string> files
 }
 
 int RunProgram(int argc, char** argv, const std::string& description, const std::string& version) {
+  KeepLargeBuffersInTheHeap();  // `sddt` and `sddt-bench`, which `sddt bench` runs
   // Ctrl-C or a kill during a write leaves no temporary file behind.
   RemoveTemporariesOnSignals();
   CLI::App app{description};
