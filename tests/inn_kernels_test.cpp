@@ -286,10 +286,13 @@ TEST(InnKernels, KeptWorkersGiveOneThreadResultsBitForBit) {
     alarm(120);  // a hang fails the test instead of stalling the suite
     _exit(passes(inn, 5) == 0 ? 0 : 1);
   }
-  int status = 0;
-  ASSERT_EQ(waitpid(child, &status, 0), child);
-  ASSERT_TRUE(WIFEXITED(status)) << "the child was killed by signal " << WTERMSIG(status);
-  EXPECT_EQ(WEXITSTATUS(status), 0);
+  auto expect_clean_exit = [](pid_t pid) {
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << "the child was killed by signal " << WTERMSIG(status);
+    EXPECT_EQ(WEXITSTATUS(status), 0);
+  };
+  expect_clean_exit(child);
   // A child that runs no pass and exits normally: its exit must not join the parent's workers.
   const pid_t quiet = fork();
   ASSERT_GE(quiet, 0);
@@ -297,9 +300,7 @@ TEST(InnKernels, KeptWorkersGiveOneThreadResultsBitForBit) {
     alarm(120);
     std::exit(0);
   }
-  ASSERT_EQ(waitpid(quiet, &status, 0), quiet);
-  ASSERT_TRUE(WIFEXITED(status)) << "the child was killed by signal " << WTERMSIG(status);
-  EXPECT_EQ(WEXITSTATUS(status), 0);
+  expect_clean_exit(quiet);
 }
 
 TEST(InnKernels, NonFiniteInputGivesNonFiniteOutput) {

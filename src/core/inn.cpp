@@ -11,7 +11,6 @@
 #include <limits>
 #include <memory>
 #include <sstream>
-#include <thread>
 
 #include "inn_kernels.hpp"
 #include "pass_workers.hpp"
@@ -506,16 +505,16 @@ namespace {
 // Runs body(chunk, worker) for chunks 0..chunks-1 on up to `threads` threads (worker w takes
 // chunks w, w + n, ...). Each chunk's work depends on that chunk alone, so results do not depend
 // on the thread count.
+int Workers(int threads, Eigen::Index chunks) {
+  return static_cast<int>(std::max<Eigen::Index>(1, std::min<Eigen::Index>(threads, chunks)));
+}
+
 template <typename Body>
 void ForEachChunk(int threads, Eigen::Index chunks, const Body& body) {
-  const int n = static_cast<int>(std::max<Eigen::Index>(1, std::min<Eigen::Index>(threads, chunks)));
+  const int n = Workers(threads, chunks);
   internal::RunOnPassWorkers(n, [&](int worker) {
     for (Eigen::Index c = worker; c < chunks; c += n) body(c, worker);
   });
-}
-
-int Workers(int threads, Eigen::Index chunks) {
-  return static_cast<int>(std::max<Eigen::Index>(1, std::min<Eigen::Index>(threads, chunks)));
 }
 
 int ChunkCount(Eigen::Index first, Eigen::Index m) {

@@ -3,7 +3,7 @@
 // thousands of passes of well under a millisecond each; starting and joining a thread for every
 // pass cost about 50 us here, waking a sleeping one about 25 us, handing work to one that is
 // still spinning about 1 us. Each calling thread has its own workers, so concurrent fits (Python
-// threads, `sddt bench`) never wait on each other.
+// threads) never wait on each other.
 #include <functional>
 
 namespace sddt::internal {
