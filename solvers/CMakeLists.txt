@@ -3,7 +3,7 @@
 # for its solver; the optional ones are left out with SDDT_WITH_IPOPT / SDDT_WITH_NLOPT.
 sddt_add_library(fit SOURCES
   fit.cpp staged_driver.cpp hausdorff_problem.cpp epigraph.cpp minimax_finish.cpp evaluation.cpp
-  baselines/baselines.cpp)
+  simplex_qp_active_set.cpp baselines/baselines.cpp)
 target_link_libraries(sddt_fit PUBLIC sddt_geometry sddt_core PRIVATE nlohmann_json::nlohmann_json)
 target_include_directories(sddt_fit PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 

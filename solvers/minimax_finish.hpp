@@ -57,8 +57,10 @@ class SimplexQpSolver {
   virtual SimplexQpOutcome Solve(const SimplexQp& qp, const Eigen::VectorXd& mu0) = 0;
 };
 
-// The Ipopt and NLopt solvers of the dual, in the builds that have them (SDDT_WITH_IPOPT,
-// SDDT_WITH_NLOPT). algorithm: "mma", "ccsaq" or "slsqp" (sddt::InputError otherwise).
+// The exact primal active-set solver of the dual (simplex_qp_active_set.cpp), in every build;
+// the Ipopt and NLopt solvers, in the builds that have them (SDDT_WITH_IPOPT, SDDT_WITH_NLOPT).
+// algorithm: "mma", "ccsaq" or "slsqp" (sddt::InputError otherwise).
+std::unique_ptr<SimplexQpSolver> MakeActiveSetSimplexQpSolver();
 std::unique_ptr<SimplexQpSolver> MakeIpoptSimplexQpSolver();
 std::unique_ptr<SimplexQpSolver> MakeNloptSimplexQpSolver(const std::string& algorithm);
 

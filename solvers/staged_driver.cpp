@@ -111,11 +111,12 @@ StageBackend SmoothStagesThenFinish(std::string name, const std::string& dual) {
 std::function<BackendResult(BackendContext&, const Eigen::VectorXd&)> MakeMinimaxFinish(
     const std::string& dual_solver) {
   std::shared_ptr<SimplexQpSolver> dual;
+  if (dual_solver == "active-set") dual = MakeActiveSetSimplexQpSolver();
 #if defined(SDDT_WITH_IPOPT)
   if (dual_solver == "ipopt") dual = MakeIpoptSimplexQpSolver();
 #endif
 #if defined(SDDT_WITH_NLOPT)
-  if (dual_solver != "ipopt") dual = MakeNloptSimplexQpSolver(dual_solver);
+  if (!dual && dual_solver != "ipopt") dual = MakeNloptSimplexQpSolver(dual_solver);
 #endif
   if (!dual) {
     throw InputError("fit: the minimax finish's dual solver '" + dual_solver +
@@ -163,7 +164,7 @@ StageBackend MakeStageBackend(Solver solver) {
     case Solver::kDefault:
       // The smooth stages and the minimax finish with NLopt's MMA on its dual (solvers/README.md:
       // the median exact H over the paper's eight shapes falls by a third for under 1 s).
-      return SmoothStagesThenFinish("default", "mma");
+      return SmoothStagesThenFinish("default", "active-set");
     case Solver::kSmoothMma:
       return SmoothStagesThenFinish("smooth+mma", "mma");
 #if defined(SDDT_WITH_IPOPT)

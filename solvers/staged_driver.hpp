@@ -55,9 +55,9 @@ struct StageBackend {
   std::function<BackendResult(BackendContext&, const Eigen::VectorXd&)> finish;
 };
 
-// The minimax finish with the dual solved by Ipopt ("ipopt") or by an NLopt algorithm ("mma",
-// "ccsaq", "slsqp"), as a StageBackend::finish. Throws sddt::InputError when this build does not
-// have the solver.
+// The minimax finish with the dual solved exactly by the active-set method ("active-set"), by
+// Ipopt ("ipopt") or by an NLopt algorithm ("mma", "ccsaq", "slsqp"), as a StageBackend::finish.
+// Throws sddt::InputError when this build does not have the solver.
 std::function<BackendResult(BackendContext&, const Eigen::VectorXd&)> MakeMinimaxFinish(
     const std::string& dual_solver);
 

@@ -84,13 +84,14 @@ Eigen::VectorXd DirectSolve(const ProxLinearProblem& p) {
 }
 
 std::vector<std::string> DualSolvers() {
-  std::vector<std::string> names;
+  std::vector<std::string> names = {"active-set"};
   if (IsAvailable(Solver::kSmoothIpopt)) names.push_back("ipopt");
   for (const char* algorithm : {"mma", "ccsaq", "slsqp"}) names.push_back(algorithm);
   return names;
 }
 
 std::unique_ptr<SimplexQpSolver> MakeDual(const std::string& name) {
+  if (name == "active-set") return MakeActiveSetSimplexQpSolver();
   if (name == "ipopt") return MakeIpoptSimplexQpSolver();
   return MakeNloptSimplexQpSolver(name);
 }
@@ -102,8 +103,9 @@ TEST(MinimaxFinishDual, SolutionSatisfiesThePrimalKktConditionsAndAgreesWithADir
     ASSERT_EQ(direct.size(), 9) << "seed " << seed;
     for (const std::string& name : DualSolvers()) {
       SCOPED_TRACE(name + ", seed " + std::to_string(seed));
-      // Ipopt and SLSQP solve the dual to round-off; MMA and CCSA-Q, conservative first-order
-      // methods, to about 1e-5 of the objective (enough for a step the trust region checks).
+      // The active-set method, Ipopt and SLSQP solve the dual to round-off; MMA and CCSA-Q,
+      // conservative first-order methods, to about 1e-5 of the objective (enough for a step the
+      // trust region checks).
       const bool first_order = name == "mma" || name == "ccsaq";
       const double tol_objective = first_order ? 1e-4 : 1e-7;
       const double tol_step = first_order ? 3e-2 : 1e-4;
@@ -132,6 +134,76 @@ TEST(MinimaxFinishDual, SolutionSatisfiesThePrimalKktConditionsAndAgreesWithADir
   }
 }
 
+// The optimality certificate of the dual (a convex QP): with g = H mu - b and the sum's
+// multiplier nu = max(0, -min g), every bound's multiplier g_i + nu is >= 0, zero where mu_i > 0,
+// and nu is zero when sum mu < 1.
+void ExpectDualOptimal(const SimplexQp& qp, const Eigen::VectorXd& mu, double tol) {
+  EXPECT_GE(mu.minCoeff(), 0.0);
+  EXPECT_LE(mu.sum(), 1.0 + 1e-12);
+  const Eigen::VectorXd g = qp.hessian * mu - qp.linear;
+  const double nu = std::max(0.0, -g.minCoeff());
+  for (int i = 0; i < mu.size(); ++i) {
+    EXPECT_GE(g[i] + nu, -tol) << "bound " << i;
+    if (mu[i] > 1e-9) EXPECT_LT(std::abs(g[i] + nu), tol) << "bound " << i << ", mu " << mu[i];
+  }
+  if (mu.sum() < 1.0 - 1e-9) EXPECT_LT(nu, tol) << "sum " << mu.sum();
+}
+
+// A linear dual (H = 0) has a vertex for its optimum: the largest positive b_i, or mu = 0 when
+// no b_i is positive.
+TEST(MinimaxFinishDual, ActiveSetFindsTheVertexOfALinearDual) {
+  const std::unique_ptr<SimplexQpSolver> solver = MakeActiveSetSimplexQpSolver();
+  SimplexQp qp;
+  qp.hessian = Eigen::MatrixXd::Zero(4, 4);
+  qp.linear = Eigen::Vector4d(0.2, 0.7, -0.1, 0.5);
+  const SimplexQpOutcome best = solver->Solve(qp, Eigen::VectorXd::Constant(4, 0.25));
+  EXPECT_EQ(best.termination, FitTermination::kConvergence) << best.status;
+  EXPECT_LT((best.mu - Eigen::Vector4d(0, 1, 0, 0)).cwiseAbs().maxCoeff(), 1e-9)
+      << best.mu.transpose();
+  qp.linear = -qp.linear.cwiseAbs();
+  const SimplexQpOutcome none = solver->Solve(qp, Eigen::VectorXd::Constant(4, 0.25));
+  EXPECT_EQ(none.termination, FitTermination::kConvergence) << none.status;
+  EXPECT_LT(none.mu.cwiseAbs().maxCoeff(), 1e-9) << none.mu.transpose();
+}
+
+// Duals shaped like the finish's: up to 128 live rows, more rows than variables (H singular) or
+// fewer, two rows identical (two live terms at one point). The active-set solution meets the
+// optimality certificate to round-off, is the same from any start, and is no worse than Ipopt's.
+TEST(MinimaxFinishDual, ActiveSetSolvesSingularAndDegenerateDualsExactly) {
+  struct Case {
+    int L, N;
+    unsigned seed;
+  };
+  for (const Case c : {Case{40, 12, 1}, Case{128, 60, 2}, Case{128, 400, 3}, Case{20, 20, 4}}) {
+    SCOPED_TRACE("L " + std::to_string(c.L) + ", N " + std::to_string(c.N));
+    ProxLinearProblem p = RandomProblem(c.L, c.N, c.seed, 2.0);
+    p.G.row(1) = p.G.row(0);
+    p.q[1] = p.q[0];
+    const SimplexQp qp = p.Dual();
+    const double scale = qp.hessian.diagonal().maxCoeff() + qp.linear.cwiseAbs().maxCoeff();
+    const std::unique_ptr<SimplexQpSolver> solver = MakeActiveSetSimplexQpSolver();
+    std::mt19937 rng(c.seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const Eigen::VectorXd random_start =
+        Eigen::VectorXd::NullaryExpr(c.L, [&] { return u(rng); }) / c.L;
+    const std::vector<Eigen::VectorXd> starts = {Eigen::VectorXd::Constant(c.L, 1.0 / c.L),
+                                                 Eigen::VectorXd::Zero(c.L), random_start};
+    std::vector<double> values;
+    for (const Eigen::VectorXd& start : starts) {
+      const SimplexQpOutcome outcome = solver->Solve(qp, start);
+      ASSERT_EQ(outcome.termination, FitTermination::kConvergence) << outcome.status;
+      ExpectDualOptimal(qp, outcome.mu, 1e-9 * scale);
+      values.push_back(qp.Objective(outcome.mu));
+      EXPECT_NEAR(values.back(), values.front(), 1e-11 * scale) << "start " << values.size();
+    }
+    if (IsAvailable(Solver::kSmoothIpopt)) {
+      const SimplexQpOutcome ipopt =
+          MakeIpoptSimplexQpSolver()->Solve(qp, Eigen::VectorXd::Constant(c.L, 1.0 / c.L));
+      EXPECT_LE(values.front(), qp.Objective(ipopt.mu) + 1e-10 * scale);
+    }
+  }
+}
+
 TEST(MinimaxFinishDual, UnknownNloptAlgorithmIsAnError) {
   EXPECT_THROW(MakeNloptSimplexQpSolver("cobyla"), InputError);
   EXPECT_THROW(MakeMinimaxFinish("lbfgs"), InputError);
@@ -147,12 +219,12 @@ InnArchitecture SmallArchitecture() {
 }
 
 // The finish from a point the smooth surrogate left early (one stage at a high temperature):
-// with the Ipopt and the MMA dual, a lower exact H, and never a worse one.
+// with the active-set, the Ipopt and the MMA dual, a lower exact H, and never a worse one.
 TEST(MinimaxFinish, LowersTheExactHausdorffDistanceOfAnEarlySmoothResult) {
   const Eigen::Matrix2Xd shape = testing::Star(5, 1.0, 0.6, 12);
   FitOptions options;
   options.architecture = SmallArchitecture();
-  std::vector<std::string> solvers = {"mma"};
+  std::vector<std::string> solvers = {"active-set", "mma"};
   if (IsAvailable(Solver::kSmoothIpopt)) solvers.push_back("ipopt");
   for (const std::string& name : solvers) {
     SCOPED_TRACE(name);

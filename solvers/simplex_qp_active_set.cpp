@@ -1,0 +1,161 @@
+// The minimax finish's dual (minimax_finish.hpp) solved exactly by a primal active-set method
+// (Nocedal & Wright, Numerical Optimization, 2nd ed., Algorithm 16.3).
+//
+// With a slack s = 1 - sum mu the feasible set is the standard simplex z = (mu, s) >= 0,
+// sum z = 1, and the objective 1/2 z^T Hz z - bz.z has Hz = [H 0; 0 0] + eps I: the ridge eps,
+// 1e-12 of H's largest diagonal, makes every equality subproblem positive definite (H is a Gram
+// matrix, singular whenever live rows are dependent) and moves the optimum by about eps. Each
+// iteration solves the equality subproblem on the free variables F (z_i = 0 off F),
+//   Hz_FF z_F + nu 1 = bz_F,  sum z_F = 1,
+// with one Cholesky factorisation of Hz_FF, then steps to it or to the first bound in the way.
+// At a feasible subproblem optimum the bound z_i >= 0 off F has the multiplier (Hz z - bz)_i + nu;
+// the most negative one's variable is freed, and none negative is the optimum.
+//
+// The finish's duals have |live| <= 128 variables and a few dozen in the optimal support, so a
+// solve is a few dozen small factorisations (about 1 ms) where the first-order NLopt methods
+// stop at their evaluation limit after thousands of evaluations (solvers/README.md).
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "minimax_finish.hpp"
+
+namespace sddt::solvers {
+namespace {
+
+class ActiveSetSimplexQpSolver : public SimplexQpSolver {
+ public:
+  std::string name() const override { return "active-set"; }
+
+  SimplexQpOutcome Solve(const SimplexQp& qp, const Eigen::VectorXd& mu0) override {
+    SimplexQpOutcome outcome;
+    outcome.mu = ProjectOntoSimplexQpConstraints(mu0);
+    const int L = static_cast<int>(qp.linear.size());
+    if (qp.hessian.rows() != L || qp.hessian.cols() != L || mu0.size() != L) {
+      outcome.status = "INVALID_ARGS";
+      return outcome;
+    }
+    if (!qp.hessian.allFinite() || !qp.linear.allFinite()) {
+      outcome.status = "NON_FINITE_PROBLEM";
+      return outcome;
+    }
+    const int n = L + 1;  // the slack last
+    const double diag_max = L > 0 ? std::max(0.0, qp.hessian.diagonal().maxCoeff()) : 0.0;
+    const double ridge = 1e-12 * (diag_max > 0.0 ? diag_max : 1.0);
+    const double b_max = L > 0 ? qp.linear.cwiseAbs().maxCoeff() : 0.0;
+    // Multipliers above -tol count as non-negative: round-off of the subproblem's solve.
+    const double tol = 1e-12 * (diag_max + b_max) + 1e-300;
+    auto hz = [&](int i, int j) {
+      const double h = (i < L && j < L) ? qp.hessian(i, j) : 0.0;
+      return i == j ? h + ridge : h;
+    };
+    auto bz = [&](int i) { return i < L ? qp.linear[i] : 0.0; };
+
+    // The start: mu0 on the constraints, entries that round-off made tiny treated as zero.
+    Eigen::VectorXd z(n);
+    z.head(L) = outcome.mu;
+    for (int i = 0; i < L; ++i) {
+      if (z[i] < 1e-14) z[i] = 0.0;
+    }
+    z[L] = std::max(0.0, 1.0 - z.head(L).sum());
+    if (z[L] < 1e-14) z[L] = 0.0;
+    z /= z.sum();  // positive: the slack is 1 when every mu is zero
+    std::vector<char> is_free(n);
+    for (int i = 0; i < n; ++i) is_free[i] = z[i] > 0.0;
+
+    const int max_iterations = 4 * n + 20;
+    std::vector<int> F;
+    Eigen::MatrixXd K, rhs;
+    Eigen::VectorXd gradient(n);
+    bool optimal = false, singular = false;
+    int iterations = 0;
+    while (iterations < max_iterations) {
+      ++iterations;
+      F.clear();
+      for (int i = 0; i < n; ++i) {
+        if (is_free[i]) F.push_back(i);
+      }
+      const int m = static_cast<int>(F.size());
+      K.resize(m, m);
+      rhs.resize(m, 2);
+      for (int a = 0; a < m; ++a) {
+        for (int c = 0; c < m; ++c) K(a, c) = hz(F[a], F[c]);
+        rhs(a, 0) = bz(F[a]);
+        rhs(a, 1) = 1.0;
+      }
+      Eigen::MatrixXd y;
+      const Eigen::LLT<Eigen::MatrixXd> llt(K);
+      if (llt.info() == Eigen::Success) {
+        y = llt.solve(rhs);
+      } else {
+        y = K.ldlt().solve(rhs);  // round-off made the ridge too small: pivoted instead
+      }
+      const double ones = y.col(1).sum();
+      if (!y.allFinite() || !(ones > 0.0)) {
+        singular = true;  // the last feasible z is the answer
+        break;
+      }
+      const double nu = (y.col(0).sum() - 1.0) / ones;
+      const Eigen::VectorXd target = y.col(0) - nu * y.col(1);
+
+      // Step towards the subproblem's optimum, stopping at the first variable that reaches zero.
+      double alpha = 1.0;
+      int blocking = -1;
+      for (int a = 0; a < m; ++a) {
+        const double from = z[F[a]], to = target[a];
+        if (to < 0.0) {
+          const double step = from / (from - to);
+          if (step < alpha) {
+            alpha = step;
+            blocking = a;
+          }
+        }
+      }
+      for (int a = 0; a < m; ++a) {
+        double& v = z[F[a]];
+        v = a == blocking ? 0.0 : std::max(0.0, v + alpha * (target[a] - v));
+        if (v == 0.0 && blocking >= 0) is_free[F[a]] = 0;
+      }
+      if (blocking >= 0) continue;
+
+      // At the subproblem's optimum: the bounds' multipliers off F.
+      gradient.setZero();
+      for (int k : F) {
+        if (k < L) gradient.head(L) += z[k] * qp.hessian.col(k);
+      }
+      int entering = -1;
+      double most_negative = -tol;
+      for (int i = 0; i < n; ++i) {
+        if (is_free[i]) continue;
+        const double multiplier = gradient[i] + ridge * z[i] - bz(i) + nu;
+        if (multiplier < most_negative) {
+          most_negative = multiplier;
+          entering = i;
+        }
+      }
+      if (entering < 0) {
+        optimal = true;
+        break;
+      }
+      is_free[entering] = 1;
+    }
+    outcome.iterations = iterations;
+    outcome.status = optimal ? "OPTIMAL" : singular ? "SINGULAR_SUBPROBLEM" : "MAXITER_REACHED";
+    // Not optimal: the last iterate is feasible and no worse than the start.
+    outcome.termination = optimal ? FitTermination::kConvergence : FitTermination::kNoConvergence;
+    outcome.mu = ProjectOntoSimplexQpConstraints(z.head(L));
+    return outcome;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<SimplexQpSolver> MakeActiveSetSimplexQpSolver() {
+  return std::make_unique<ActiveSetSimplexQpSolver>();
+}
+
+}  // namespace sddt::solvers
