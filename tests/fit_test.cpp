@@ -431,12 +431,14 @@ TEST(Fit, EverySolverNameRoundTripsAndEveryAvailableSolverRuns) {
   EXPECT_NE(AvailableSolverNames().find("smooth+mma"), std::string::npos);
 }
 
-// A fit stopped after 5 evaluations is still near the base circle: poor, with its reasons; a
+// A fit stopped after 5 evaluations of the smooth stages, without the minimax finish (which
+// makes even this start good), is still near the base circle: poor, with its reasons; a
 // warning without --strict (the model is written), exit 4 and no model with it.
 TEST_F(FitCli, ATruncatedFitIsPoorAndStrictRefusesIt) {
   WriteSketchCsv(RoundedSquare(1.0, 0.1, 200), Path("square.csv"));
   const std::string args = "fit " + Path("square.csv") +
-                           " --blocks 2 --width 4 --depth 1 --fourier 1 --max-iterations 5 -q"
+                           " --solver lbfgs-smooth --blocks 2 --width 4 --depth 1 --fourier 1"
+                           " --max-iterations 5 -q"
                            " --summary " + Path("summary.json") + " -o " + Path("model.json");
   ASSERT_EQ(Run(args), 0) << Read("stderr");
   EXPECT_TRUE(std::filesystem::exists(Path("model.json")));

@@ -144,9 +144,13 @@ void ExpectDualOptimal(const SimplexQp& qp, const Eigen::VectorXd& mu, double to
   const double nu = std::max(0.0, -g.minCoeff());
   for (int i = 0; i < mu.size(); ++i) {
     EXPECT_GE(g[i] + nu, -tol) << "bound " << i;
-    if (mu[i] > 1e-9) EXPECT_LT(std::abs(g[i] + nu), tol) << "bound " << i << ", mu " << mu[i];
+    if (mu[i] > 1e-9) {
+      EXPECT_LT(std::abs(g[i] + nu), tol) << "bound " << i << ", mu " << mu[i];
+    }
   }
-  if (mu.sum() < 1.0 - 1e-9) EXPECT_LT(nu, tol) << "sum " << mu.sum();
+  if (mu.sum() < 1.0 - 1e-9) {
+    EXPECT_LT(nu, tol) << "sum " << mu.sum();
+  }
 }
 
 // A linear dual (H = 0) has a vertex for its optimum: the largest positive b_i, or mu = 0 when
@@ -164,6 +168,45 @@ TEST(MinimaxFinishDual, ActiveSetFindsTheVertexOfALinearDual) {
   const SimplexQpOutcome none = solver->Solve(qp, Eigen::VectorXd::Constant(4, 0.25));
   EXPECT_EQ(none.termination, FitTermination::kConvergence) << none.status;
   EXPECT_LT(none.mu.cwiseAbs().maxCoeff(), 1e-9) << none.mu.transpose();
+  // No b_i positive and H positive semidefinite: the objective is >= 0 = its value at mu = 0.
+  Eigen::MatrixXd A(4, 3);
+  for (int k = 0; k < A.size(); ++k) A.data()[k] = std::sin(k + 1.0);
+  qp.hessian = A * A.transpose();
+  const SimplexQpOutcome curved = solver->Solve(qp, Eigen::VectorXd::Constant(4, 0.25));
+  EXPECT_EQ(curved.termination, FitTermination::kConvergence) << curved.status;
+  EXPECT_LT(curved.mu.cwiseAbs().maxCoeff(), 1e-9) << curved.mu.transpose();
+}
+
+// The warm start is used (a start at the optimum is confirmed in one or two iterations, where a
+// uniform start needs many); a start with NaN or summing above 1 is projected first; a
+// non-finite problem is reported, with a feasible mu.
+TEST(MinimaxFinishDual, ActiveSetUsesItsWarmStartAndReportsBadInput) {
+  const ProxLinearProblem p = RandomProblem(128, 60, 7, 2.0);
+  const SimplexQp qp = p.Dual();
+  const std::unique_ptr<SimplexQpSolver> solver = MakeActiveSetSimplexQpSolver();
+  const SimplexQpOutcome cold = solver->Solve(qp, Eigen::VectorXd::Constant(128, 1.0 / 128));
+  ASSERT_EQ(cold.termination, FitTermination::kConvergence) << cold.status;
+  const SimplexQpOutcome warm = solver->Solve(qp, cold.mu);
+  EXPECT_EQ(warm.termination, FitTermination::kConvergence) << warm.status;
+  EXPECT_LE(warm.iterations, 2);
+  EXPECT_GT(cold.iterations, 10);
+  EXPECT_NEAR(qp.Objective(warm.mu), qp.Objective(cold.mu), 1e-12);
+
+  Eigen::VectorXd bad_start = Eigen::VectorXd::Constant(128, 0.5);
+  bad_start[3] = std::numeric_limits<double>::quiet_NaN();
+  bad_start[4] = -1.0;
+  const SimplexQpOutcome projected = solver->Solve(qp, bad_start);
+  EXPECT_EQ(projected.termination, FitTermination::kConvergence) << projected.status;
+  EXPECT_NEAR(qp.Objective(projected.mu), qp.Objective(cold.mu), 1e-11);
+
+  SimplexQp broken = qp;
+  broken.hessian(5, 6) = std::numeric_limits<double>::infinity();
+  const SimplexQpOutcome refused = solver->Solve(broken, bad_start);
+  EXPECT_EQ(refused.termination, FitTermination::kFailure);
+  EXPECT_EQ(refused.status, "NON_FINITE_PROBLEM");
+  EXPECT_TRUE(refused.mu.allFinite());
+  EXPECT_GE(refused.mu.minCoeff(), 0.0);
+  EXPECT_LE(refused.mu.sum(), 1.0 + 1e-12);
 }
 
 // Duals shaped like the finish's: up to 128 live rows, more rows than variables (H singular) or
