@@ -5,7 +5,8 @@
 // sum z = 1, and the objective 1/2 z^T Hz z - bz.z has Hz = [H 0; 0 0] + eps I. The ridge eps,
 // 1e-12 of the larger of H's diagonal and |b| (100 times more where round-off needs it), makes
 // every equality subproblem positive definite (H is a Gram matrix, singular whenever live rows
-// are dependent) and moves the optimum by about eps. Each iteration solves the equality subproblem on the free variables F (z_i = 0 off F),
+// are dependent) and moves the optimum by about eps. Each iteration solves the equality
+// subproblem on the free variables F (z_i = 0 off F),
 //   Hz_FF z_F + nu 1 = bz_F,  sum z_F = 1,
 // with one Cholesky factorisation of Hz_FF, then steps to it or to the first bound in the way.
 // At a feasible subproblem optimum the bound z_i >= 0 off F has the multiplier (Hz z - bz)_i + nu;
