@@ -39,8 +39,8 @@ enum class Solver {
   kNloptAuglag,   // "nlopt-auglag"
   kLbfgsSmooth,   // "lbfgs-smooth": the log-sum-exp surrogate with LBFGS (SDDT_WITH_NLOPT)
   kAdam,          // "adam": the paper's method, Adam on the discrete Hausdorff loss
-  kSmoothIpopt,   // "smooth+ipopt": the smooth surrogate, then an Ipopt epigraph finish
-  kSmoothMma,     // "smooth+mma": the smooth surrogate, then an MMA epigraph finish
+  kSmoothIpopt,   // "smooth+ipopt": the smooth surrogate, then the minimax finish, its dual by Ipopt
+  kSmoothMma,     // "smooth+mma": the same with NLopt's MMA on the dual (default: exact dual)
 };
 const char* ToString(Solver solver);
 // False (and *solver untouched) for an unknown name.
