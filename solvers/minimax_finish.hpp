@@ -48,7 +48,7 @@ struct SimplexQpOutcome {
   int iterations = 0;
 };
 
-// A solver of the finish's dual (solvers/ipopt/, solvers/nlopt/).
+// A solver of the finish's dual (simplex_qp_active_set.cpp, solvers/ipopt/, solvers/nlopt/).
 class SimplexQpSolver {
  public:
   virtual ~SimplexQpSolver() = default;

@@ -3,7 +3,8 @@
 //
 // With a slack s = 1 - sum mu the feasible set is the standard simplex z = (mu, s) >= 0,
 // sum z = 1, and the objective 1/2 z^T Hz z - bz.z has Hz = [H 0; 0 0] + eps I. The ridge eps,
-// 1e-12 of the larger of H's diagonal and |b| (100 times more where round-off needs it), makes
+// 1e-12 of the larger of H's diagonal and |b| (up to 1e4 times more for a block that round-off
+// leaves indefinite), makes
 // every equality subproblem positive definite (H is a Gram matrix, singular whenever live rows
 // are dependent) and moves the optimum by about eps. Each iteration solves the equality
 // subproblem on the free variables F (z_i = 0 off F),
@@ -14,7 +15,7 @@
 // that cannot move (round-off made its multiplier negative) is bound again and the next tried.
 //
 // The finish's duals have |live| <= 128 variables and a few dozen in the optimal support, so a
-// solve is a few dozen small factorisations (1 to 6 ms per fit on the paper shapes) where the
+// solve is a few dozen small factorisations (0.2 to 6 ms per fit on the paper shapes) where the
 // first-order NLopt methods stop at their evaluation limit after thousands of evaluations
 // (solvers/README.md).
 #include <Eigen/Cholesky>
@@ -50,7 +51,8 @@ class ActiveSetSimplexQpSolver : public SimplexQpSolver {
     const double b_max = L > 0 ? qp.linear.cwiseAbs().maxCoeff() : 0.0;
     // The problem's scale (1e-300: an all-zero problem, whose every feasible point is optimal).
     const double scale = std::max(diag_max, b_max) + 1e-300;
-    double ridge = 1e-12 * scale;
+    const double base_ridge = 1e-12 * scale;
+    double ridge = base_ridge;
     auto hz = [&](int i, int j) {
       const double h = (i < L && j < L) ? qp.hessian(i, j) : 0.0;
       return i == j ? h + ridge : h;
@@ -88,10 +90,11 @@ class ActiveSetSimplexQpSolver : public SimplexQpSolver {
         rhs(a, 1) = 1.0;
       }
       // Round-off can leave the ridged block indefinite (H's own error grows with the size of the
-      // rows it is formed from): a larger ridge then, never an indefinite solve.
+      // rows it is formed from): a larger ridge for this block then (at most 1e-8 of the scale),
+      // never an indefinite solve.
       bool factorised = false;
-      for (int attempt = 0; attempt < 4 && !factorised; ++attempt) {
-        if (attempt > 0) ridge *= 100.0;
+      for (int attempt = 0; attempt < 3 && !factorised; ++attempt) {
+        ridge = base_ridge * (attempt == 0 ? 1.0 : attempt == 1 ? 1e2 : 1e4);
         K.resize(m, m);
         for (int a = 0; a < m; ++a) {
           for (int c = 0; c < m; ++c) K(a, c) = hz(F[a], F[c]);

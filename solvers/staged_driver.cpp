@@ -162,8 +162,9 @@ StageBackend MakeStageBackend(Solver solver) {
     case Solver::kLbfgsSmooth:
       return SmoothStages();
     case Solver::kDefault:
-      // The smooth stages and the minimax finish with NLopt's MMA on its dual (solvers/README.md:
-      // the median exact H over the paper's eight shapes falls by a third for under 1 s).
+      // The smooth stages and the minimax finish (solvers/README.md: the median exact H over the
+      // paper's eight shapes falls by a third), its dual solved exactly by the active-set method
+      // (the same finish as MMA's or Ipopt's dual, without their solvers' cost).
       return SmoothStagesThenFinish("default", "active-set");
     case Solver::kSmoothMma:
       return SmoothStagesThenFinish("smooth+mma", "mma");

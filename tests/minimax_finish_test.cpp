@@ -330,8 +330,9 @@ TEST(MinimaxFinish, NeverReturnsAWorseExactHausdorffDistance) {
   }
 }
 
-// Through Fit(): smooth+ipopt and smooth+mma are the smooth fit followed by the finish (rows
-// "finish: ..."), never worse than the smooth fit alone, from the same stages.
+// Through Fit(): smooth+ipopt, smooth+mma and default (its dual by the active-set method) are the
+// smooth fit followed by the finish (rows "finish: ..."), never worse than the smooth fit alone,
+// from the same stages.
 TEST(MinimaxFinish, SmoothPlusFinishIsNeverWorseThanTheSmoothFitAndLogsItsRows) {
   FitOptions o;
   o.architecture = SmallArchitecture();
@@ -343,7 +344,7 @@ TEST(MinimaxFinish, SmoothPlusFinishIsNeverWorseThanTheSmoothFitAndLogsItsRows) 
   o.solver = Solver::kLbfgsSmooth;
   Fit(sketch, o, &smooth);
   ASSERT_TRUE(smooth.IsSolutionUsable()) << smooth.FullReport();
-  for (Solver solver : {Solver::kSmoothIpopt, Solver::kSmoothMma}) {
+  for (Solver solver : {Solver::kSmoothIpopt, Solver::kSmoothMma, Solver::kDefault}) {
     if (!IsAvailable(solver)) continue;
     o.solver = solver;
     FitSummary finished;
@@ -353,7 +354,8 @@ TEST(MinimaxFinish, SmoothPlusFinishIsNeverWorseThanTheSmoothFitAndLogsItsRows) 
     EXPECT_LE(finished.hausdorff, smooth.hausdorff * (1.0 + 1e-9));
     EXPECT_EQ(finished.log.back().stage, "finish: done");
     const std::string own = solver == Solver::kSmoothIpopt ? "finish: ipopt iteration 1 "
-                                                           : "finish: nlopt-mma iteration 1 ";
+                            : solver == Solver::kSmoothMma ? "finish: nlopt-mma iteration 1 "
+                                                           : "finish: active-set iteration 1 ";
     EXPECT_TRUE(std::any_of(finished.log.begin(), finished.log.end(), [&](const FitIteration& row) {
       return row.stage.rfind(own, 0) == 0;
     }));
