@@ -4,10 +4,9 @@
 // With a slack s = 1 - sum mu the feasible set is the standard simplex z = (mu, s) >= 0,
 // sum z = 1, and the objective 1/2 z^T Hz z - bz.z has Hz = [H 0; 0 0] + eps I. The ridge eps,
 // 1e-12 of the larger of H's diagonal and |b| (up to 1e4 times more for a block that round-off
-// leaves indefinite), makes
-// every equality subproblem positive definite (H is a Gram matrix, singular whenever live rows
-// are dependent) and moves the optimum by about eps. Each iteration solves the equality
-// subproblem on the free variables F (z_i = 0 off F),
+// leaves indefinite), makes every equality subproblem positive definite (H is a Gram matrix,
+// singular whenever live rows are dependent) and moves the optimum by about eps. Each iteration
+// solves the equality subproblem on the free variables F (z_i = 0 off F),
 //   Hz_FF z_F + nu 1 = bz_F,  sum z_F = 1,
 // with one Cholesky factorisation of Hz_FF, then steps to it or to the first bound in the way.
 // At a feasible subproblem optimum the bound z_i >= 0 off F has the multiplier (Hz z - bz)_i + nu;
@@ -53,10 +52,6 @@ class ActiveSetSimplexQpSolver : public SimplexQpSolver {
     const double scale = std::max(diag_max, b_max) + 1e-300;
     const double base_ridge = 1e-12 * scale;
     double ridge = base_ridge;
-    auto hz = [&](int i, int j) {
-      const double h = (i < L && j < L) ? qp.hessian(i, j) : 0.0;
-      return i == j ? h + ridge : h;
-    };
     auto bz = [&](int i) { return i < L ? qp.linear[i] : 0.0; };
 
     // The start: mu0 on the constraints, entries that round-off made tiny treated as zero.
@@ -84,8 +79,10 @@ class ActiveSetSimplexQpSolver : public SimplexQpSolver {
         if (is_free[i]) F.push_back(i);
       }
       const int m = static_cast<int>(F.size());
+      K.resize(m, m);  // [H 0; 0 0] on F, without the ridge
       rhs.resize(m, 2);
       for (int a = 0; a < m; ++a) {
+        for (int c = 0; c < m; ++c) K(a, c) = F[a] < L && F[c] < L ? qp.hessian(F[a], F[c]) : 0.0;
         rhs(a, 0) = bz(F[a]);
         rhs(a, 1) = 1.0;
       }
@@ -95,11 +92,7 @@ class ActiveSetSimplexQpSolver : public SimplexQpSolver {
       bool factorised = false;
       for (int attempt = 0; attempt < 3 && !factorised; ++attempt) {
         ridge = base_ridge * (attempt == 0 ? 1.0 : attempt == 1 ? 1e2 : 1e4);
-        K.resize(m, m);
-        for (int a = 0; a < m; ++a) {
-          for (int c = 0; c < m; ++c) K(a, c) = hz(F[a], F[c]);
-        }
-        const Eigen::LLT<Eigen::MatrixXd> llt(K);
+        const Eigen::LLT<Eigen::MatrixXd> llt(K + ridge * Eigen::MatrixXd::Identity(m, m));
         if (llt.info() == Eigen::Success) {
           y = llt.solve(rhs);
           factorised = true;

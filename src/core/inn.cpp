@@ -502,13 +502,14 @@ static_assert(sizeof(Eigen::Matrix2d) == 4 * sizeof(double), "rotations are cont
 
 namespace {
 
-// Runs body(chunk, worker) for chunks 0..chunks-1 on up to `threads` threads (worker w takes
-// chunks w, w + n, ...). Each chunk's work depends on that chunk alone, so results do not depend
-// on the thread count.
+// The threads a pass of `chunks` chunks runs on: at most `threads`, one per chunk.
 int Workers(int threads, Eigen::Index chunks) {
   return static_cast<int>(std::max<Eigen::Index>(1, std::min<Eigen::Index>(threads, chunks)));
 }
 
+// Runs body(chunk, worker) for chunks 0..chunks-1 on up to `threads` threads (worker w takes
+// chunks w, w + n, ...). Each chunk's work depends on that chunk alone, so results do not depend
+// on the thread count.
 template <typename Body>
 void ForEachChunk(int threads, Eigen::Index chunks, const Body& body) {
   const int n = Workers(threads, chunks);
