@@ -46,7 +46,9 @@ add_link_options(LINKER:--as-needed)
 #   sddt::fit       solvers/     include/fit/sddt/       geometry + one static target per backend
 #   sddt::viz       src/viz/     include/viz/sddt/       fit + OpenCV imgproc (highgui: GUI)
 #   sddt::robot     src/robot/   include/robot/sddt/     core + KDL, kdl_parser, urdfdom (private)
-#   sddt            src/cli/     the command-line program
+#   sddt            src/cli/     the command-line program (core, geometry, fit)
+#   sddt-viz        src/cli/viz/  its figures and sketch window (`sddt plot` etc. run it)
+#   sddt-robot      src/cli/robot/  its arm execution (`sddt execute` runs it)
 #   sddt-bench      bench/harness/  the experiment harness behind `sddt bench`
 #   sddt._sddt      src/python/  the Python package `sddt` (pybind11), SDDT_WITH_PYTHON
 include(GNUInstallDirs)  # before the rooms: geometry records where its codecs module installs
@@ -81,7 +83,7 @@ include(CMakePackageConfigHelpers)
 install(TARGETS sddt_core sddt_geometry sddt_fit sddt_viz sddt_robot sddt EXPORT sddtTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS sddt_cli sddt_bench_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS sddt_cli sddt_viz_cli sddt_robot_cli sddt_bench_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS sddt_codecs LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})  # loaded at run time
 foreach(room core geometry fit viz robot)
   install(DIRECTORY include/${room}/sddt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

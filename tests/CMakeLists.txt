@@ -10,7 +10,7 @@ target_compile_definitions(sddt_tests PRIVATE
 target_link_libraries(sddt_tests PRIVATE sddt sddt_fit_internal sddt_cli_framework GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json
                       ${OpenCV_LIBS})
 target_include_directories(sddt_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-add_dependencies(sddt_tests sddt_cli sddt_bench_cli)
+add_dependencies(sddt_tests sddt_cli sddt_viz_cli sddt_robot_cli sddt_bench_cli)
 gtest_discover_tests(sddt_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
 # The interactive sketch window driven under Xvfb with xdotool (skipped when they are missing).

@@ -150,6 +150,45 @@ TEST_F(CliCore, StartsWithoutTheImageCodecsAndLoadsThemForAnImage) {
   EXPECT_NEAR(report["perimeter"].get<double>(), 2 * 3.14159265358979 * 60, 30.0) << read.out;
 }
 
+// The figures and the sketch window (Qt through OpenCV's highgui) and the arms (KDL, urdfdom,
+// ROS's console) live in the helper programs sddt-viz and sddt-robot: `sddt validate` and
+// `sddt fit` start without them, and `sddt plot` / `sddt execute` run the helper that has them.
+TEST_F(CliCore, RunsTheFigureAndRobotCommandsInHelperPrograms) {
+  const std::string csv = Path("circle.csv");
+  {
+    std::ofstream out(csv);
+    out << "x,y\n";
+    for (int k = 0; k < 64; ++k) {
+      const double a = 2 * 3.14159265358979 * k / 64;
+      out << 100 + 50 * std::cos(a) << "," << 100 + 50 * std::sin(a) << "\n";
+    }
+  }
+  const std::vector<std::string> heavy = {"libsddt_viz",       "libsddt_robot", "libQt5Core",
+                                          "libopencv_highgui", "liborocos-kdl", "librosconsole"};
+  const Result validate = Run("validate '" + csv + "'", "LD_DEBUG=files");
+  ASSERT_EQ(validate.code, 0) << validate.out << validate.err;
+  for (const std::string& library : heavy) {
+    EXPECT_EQ(validate.err.find(library), std::string::npos) << library;
+  }
+
+  const std::string model = Path("model.json");
+  SaveModel(Model::Identity(1.0), model);
+  const std::string png = Path("cycles.png");
+  const Result plot = Run("plot '" + model + "' --kind cycles -o '" + png + "'", "LD_DEBUG=files");
+  ASSERT_EQ(plot.code, 0) << plot.err.substr(plot.err.size() > 2000 ? plot.err.size() - 2000 : 0);
+  EXPECT_NE(plot.err.find("libsddt_viz"), std::string::npos);
+  EXPECT_FALSE(cv::imread(png).empty());
+
+  // The helper's usage names the command typed, and its errors keep sddt's exit codes.
+  const Result help = Run("execute --help");
+  EXPECT_EQ(help.code, 0) << help.err;
+  EXPECT_NE(help.out.find("Usage: sddt execute"), std::string::npos) << help.out;
+  const Result missing = Run("execute '" + Path("absent.json") +
+                             "' --robot panda --duration 1 -o '" + Path("run.json") + "'");
+  EXPECT_EQ(missing.code, 1) << missing.err;
+  EXPECT_NE(missing.err.find("absent.json"), std::string::npos) << missing.err;
+}
+
 TEST_F(CliCore, WorldStartsGoThroughTheSurfaceFrame) {
   Model model = Model::Identity(1.0);
   model.X_WS.linear() = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()).toRotationMatrix();

@@ -14,6 +14,7 @@
 
 #include "command.hpp"
 #include "dataset.hpp"
+#include "helper_programs.hpp"
 #include "results.hpp"
 #include "runner.hpp"
 #include "sddt/atomic_file.hpp"
@@ -86,8 +87,7 @@ int RunBench(const BenchOptions& o) {
 
 cli::Command SetupBench(CLI::App& app) {
   auto o = std::make_shared<BenchOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "bench", "Fit and evaluate every (shape, solver, seed) of a silhouette dataset");
+  CLI::App* sub = app.add_subcommand("bench", cli::HelperDescription("bench"));
   sub->add_option("DATASET_DIR", o->dataset,
                   "Directory with manifest.csv and <name>.csv outlines, or a plain folder of "
                   "outline files (*.csv, *.json; shapes named by the file names)")

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "helper_programs.hpp"
 #include "results.hpp"
 
 namespace sddt::bench {
@@ -15,8 +16,7 @@ cli::Command SetupBenchMerge(CLI::App& app) {
     std::string output;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* sub = app.add_subcommand(
-      "bench-merge", "Join the CSVs of sharded sddt bench runs and rewrite the summary");
+  CLI::App* sub = app.add_subcommand("bench-merge", cli::HelperDescription("bench-merge"));
   cli::Input(sub->add_option("INPUTS", o->inputs, "Shard CSVs written by sddt bench")->required());
   cli::Output(
       sub->add_option("-o,--output", o->output, "Merged CSV (the summary goes next to it as .md)")

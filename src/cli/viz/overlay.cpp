@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "helper_programs.hpp"
 #include "robot_input.hpp"
 #include "sddt/plot.hpp"
 
@@ -17,8 +18,7 @@ Command SetupOverlay(CLI::App& app) {
     OverlayOptions overlay;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* sub = app.add_subcommand(
-      "overlay", "Draw the learned cycle and a rollout into the camera image of a scene");
+  CLI::App* sub = app.add_subcommand("overlay", HelperDescription("overlay"));
   Input(sub->add_option("MODEL", o->model, "Model file (its X_WS places the cycle in the world)")
             ->required());
   Input(sub->add_option("--scene", o->scene, "Scene JSON (camera, plane, the sketch's pixels)")

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "command.hpp"
+#include "helper_programs.hpp"
 #include "sddt/camera.hpp"
 #include "sddt/error.hpp"
 #include "sddt/input_file.hpp"
@@ -52,8 +53,7 @@ Command SetupSketch(CLI::App& app) {
   o->window.fit.max_time_in_seconds = 20.0;
   o->window.fit.architecture.blocks = 6;
   o->window.fit.architecture.width = 24;
-  CLI::App* sub = app.add_subcommand(
-      "sketch", "Interactive window: draw a closed stroke on the camera image and fit it");
+  CLI::App* sub = app.add_subcommand("sketch", HelperDescription("sketch"));
   Input(sub->add_option("--scene", o->scene, "Scene JSON (camera and plane; its pixels are ignored)")
             ->required());
   Input(sub->add_option("--image", o->image, "Camera image to draw on (the camera's size)"));

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "helper_programs.hpp"
 #include "robot_input.hpp"
 #include "sketch_input.hpp"
 #include "sddt/admissibility.hpp"
@@ -72,7 +73,7 @@ int PlotRobot(const Options& o) {
 
 Command SetupPlot(CLI::App& app) {
   auto o = std::make_shared<Options>();
-  CLI::App* sub = app.add_subcommand("plot", "Render the paper's figures of a model as a PNG");
+  CLI::App* sub = app.add_subcommand("plot", HelperDescription("plot"));
   Input(sub->add_option("MODEL", o->model, "Model file")->required());
   Input(sub->add_option("--sketch", o->sketch, "Target sketch, scene JSON or silhouette image"));
   sub->add_option("--kind", o->kind,

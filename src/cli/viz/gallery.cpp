@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "helper_programs.hpp"
 #include "sketch_input.hpp"
 #include "sddt/admissibility.hpp"
 #include "sddt/input_file.hpp"
@@ -24,8 +25,7 @@ Command SetupGallery(CLI::App& app) {
     int columns = 4, tile = 450;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* sub = app.add_subcommand(
-      "gallery", "Tile the cycles figures of several (model, sketch) pairs into one PNG");
+  CLI::App* sub = app.add_subcommand("gallery", HelperDescription("gallery"));
   Input(sub->add_option("PAIRS", o->pairs, "MODEL SKETCH [MODEL SKETCH ...]")->required());
   Output(sub->add_option("-o,--output", o->output, "Image to write (PNG)")->required());
   sub->add_option("--columns", o->columns, "Tiles per row")

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "command.hpp"
+#include "helper_programs.hpp"
 #include "sddt/arm.hpp"
 #include "sddt/atomic_file.hpp"
 #include "sddt/error.hpp"
@@ -34,9 +35,7 @@ Command SetupExecute(CLI::App& app) {
     std::string output;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* sub = app.add_subcommand(
-      "execute", "Drive a kinematic arm with the policy: the tool on the learned cycle, normal to "
-                 "the surface, inside the joint limits");
+  CLI::App* sub = app.add_subcommand("execute", HelperDescription("execute"));
   Input(sub->add_option("MODEL", o->model, "Model file (JSON); its X_WS places the surface in the "
                                            "world, its units are taken as metres")
             ->required());
