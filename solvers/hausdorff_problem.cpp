@@ -5,11 +5,15 @@
 
 #include "sddt/constants.hpp"
 #include "sddt/error.hpp"
+#include "sddt/parallel.hpp"
 #include "sddt/sketch.hpp"
 
 namespace sddt::solvers {
 namespace {
 
+// Fewer queries than this per worker are answered on one thread: a query costs about a
+// microsecond, handing a share to a kept worker about as much.
+constexpr Eigen::Index kMinQueriesPerWorker = 64;
 
 Eigen::Vector2d Circle(double phi) { return {std::cos(phi), std::sin(phi)}; }
 
@@ -66,7 +70,7 @@ void HausdorffProblem::Terms(const Eigen::VectorXd& x, Eigen::VectorXd* sq) cons
   sq->resize(num_terms());
   sq->head(n) = (targets_ - images.leftCols(n)).colwise().squaredNorm().transpose();
   Eigen::VectorXd d;
-  sketch_distance_.Query(images.rightCols(num_cycle_terms()), &d);
+  CycleDistances(images.rightCols(num_cycle_terms()), &d, nullptr);
   sq->tail(num_cycle_terms()) = d.array().square().matrix();
 }
 
@@ -96,7 +100,7 @@ double HausdorffProblem::WeightedGradient(const Eigen::VectorXd& x, const Weighi
   sq->head(n) = diff.colwise().squaredNorm().transpose();
   Eigen::VectorXd d;
   Eigen::Matrix2Xd closest;
-  sketch_distance_.Query(images.middleCols(n, m), &d, &closest);
+  CycleDistances(images.middleCols(n, m), &d, &closest);
   sq->tail(m) = d.array().square().matrix();
   Eigen::VectorXd w;
   double value = weigh(*sq, &w);
@@ -117,6 +121,28 @@ double HausdorffProblem::WeightedGradient(const Eigen::VectorXd& x, const Weighi
     }
   }
   return value;
+}
+
+void HausdorffProblem::CycleDistances(const Eigen::Ref<const Eigen::Matrix2Xd>& images,
+                                      Eigen::VectorXd* distance, Eigen::Matrix2Xd* closest) const {
+  const Eigen::Index m = images.cols();
+  const int workers = static_cast<int>(
+      std::clamp<Eigen::Index>(m / kMinQueriesPerWorker, 1, std::max(1, inn_.threads())));
+  if (workers == 1) {
+    sketch_distance_.Query(images, distance, closest);
+    return;
+  }
+  distance->resize(m);
+  if (closest) closest->resize(2, m);
+  RunOnWorkers(workers, [&](int w) {
+    const Eigen::Index first = m * w / workers, count = m * (w + 1) / workers - first;
+    Eigen::VectorXd part_distance;
+    Eigen::Matrix2Xd part_closest;
+    sketch_distance_.Query(images.middleCols(first, count), &part_distance,
+                           closest ? &part_closest : nullptr);
+    distance->segment(first, count) = part_distance;
+    if (closest) closest->middleCols(first, count) = part_closest;
+  });
 }
 
 int HausdorffProblem::RegularizationColumns() const {

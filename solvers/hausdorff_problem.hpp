@@ -122,6 +122,10 @@ class HausdorffProblem {
   // alpha reg(theta) from the last RegularizationColumns() images of a batched pass, its
   // cotangents written into the same columns of g.
   double RegularizationPart(const Eigen::Matrix2Xd& images, Eigen::Matrix2Xd* g) const;
+  // Distances of cycle images to the sketch (and their closest points when `closest`), split
+  // over the INN's threads: each query is independent, so any thread count gives the same bits.
+  void CycleDistances(const Eigen::Ref<const Eigen::Matrix2Xd>& images, Eigen::VectorXd* distance,
+                      Eigen::Matrix2Xd* closest) const;
   // Base-cycle points of the given terms at x.
   Eigen::Matrix2Xd BasePoints(const Eigen::VectorXd& x, const std::vector<int>* terms) const;
   void SetTheta(const Eigen::VectorXd& x) const;

@@ -241,6 +241,38 @@ TEST(HausdorffProblemExchange, AddsTheWorstUnseenCyclePointsUpToACap) {
   EXPECT_LE(problem.num_cycle_terms(), 2 * m);
 }
 
+// The cycle's distance queries are split over the INN's threads (HausdorffProblem::
+// CycleDistances): terms and gradients are the same bits for any thread count.
+TEST(HausdorffProblemThreads, TermsAndGradientsAreTheSameForAnyThreadCount) {
+  const int saved = DefaultInnThreads();
+  const InnArchitecture architecture = SmallArchitecture();
+  Eigen::VectorXd theta = CouplingInn(architecture, 1).parameters();
+  for (Eigen::Index i = 0; i < theta.size(); ++i) theta[i] += 0.05 * std::sin(1.7 * i + 0.3);
+  std::vector<Eigen::VectorXd> terms, grads;
+  std::vector<double> values;
+  for (int threads : {1, 2, 3}) {
+    SetDefaultInnThreads(threads);
+    // 400 cycle terms: 3 threads get shares of 133 and 134 queries.
+    HausdorffProblem problem(MakeSetup(TestRoundedSquare(), 64, 400), architecture);
+    const Eigen::VectorXd x = problem.InitialVariables(theta);
+    Eigen::VectorXd sq, grad;
+    problem.Terms(x, &sq);
+    terms.push_back(sq);
+    const Eigen::VectorXd w = Eigen::VectorXd::LinSpaced(problem.num_terms(), 0.5, 1.5);
+    values.push_back(problem.WeightedGradient(x, w, &sq, &grad));
+    grads.push_back(grad);
+    EXPECT_EQ(sq, terms.front()) << threads << " threads";
+  }
+  SetDefaultInnThreads(saved);
+  // The cycle terms moved off the identity: the queries answered something non-trivial.
+  EXPECT_GT(terms[0].tail(400).maxCoeff(), 1e-6);
+  for (std::size_t k = 1; k < terms.size(); ++k) {
+    EXPECT_EQ(terms[k], terms[0]) << k + 1 << " threads";
+    EXPECT_EQ(grads[k], grads[0]) << k + 1 << " threads";
+    EXPECT_EQ(values[k], values[0]) << k + 1 << " threads";
+  }
+}
+
 TEST(EpigraphStatus, IpoptStatusMapping) {
   EXPECT_EQ(IpoptStatusName(0), "Solve_Succeeded");
   EXPECT_EQ(IpoptTermination(0), FitTermination::kConvergence);     // Solve_Succeeded

@@ -11,6 +11,8 @@
 #include <thread>
 #include <vector>
 
+#include "sddt/parallel.hpp"
+
 namespace sddt::internal {
 namespace {
 
@@ -147,3 +149,11 @@ void RunOnPassWorkers(int workers, const std::function<void(int)>& work) {
 }
 
 }  // namespace sddt::internal
+
+namespace sddt {
+
+void RunOnWorkers(int workers, const std::function<void(int)>& work) {
+  internal::RunOnPassWorkers(workers, work);
+}
+
+}  // namespace sddt

@@ -1,0 +1,13 @@
+#pragma once
+// Work split over the threads the INN's batched passes keep (CouplingInn::set_threads), for the
+// serial parts of an evaluation around them, such as the distance queries of a fit.
+#include <functional>
+
+namespace sddt {
+
+// Runs work(w) for w = 0 .. workers - 1: w = 0 on the calling thread, the others on the calling
+// thread's kept pass workers (no thread is started per call). Returns when every call has
+// returned and rethrows the first exception one of them threw. workers <= 1 runs work(0) here.
+void RunOnWorkers(int workers, const std::function<void(int)>& work);
+
+}  // namespace sddt
