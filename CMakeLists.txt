@@ -52,6 +52,11 @@ add_link_options(LINKER:--as-needed)
 #   sddt-bench      bench/harness/  the experiment harness behind `sddt bench`
 #   sddt._sddt      src/python/  the Python package `sddt` (pybind11), SDDT_WITH_PYTHON
 include(GNUInstallDirs)  # before the rooms: geometry records where its codecs module installs
+# Installed, the programs and libraries find sddt's own libraries relative to themselves (bin/ ->
+# ../lib, lib/ -> itself): no LD_LIBRARY_PATH, and the prefix can move. Set before the rooms, whose
+# targets take it when they are made; the Python module sets its own.
+file(RELATIVE_PATH sddt_libdir_from_bindir ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
+set(CMAKE_INSTALL_RPATH "$ORIGIN/${sddt_libdir_from_bindir}" "$ORIGIN")
 add_subdirectory(src/core)
 add_subdirectory(geometry)
 add_subdirectory(solvers)

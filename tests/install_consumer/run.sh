@@ -23,9 +23,26 @@ awk 'BEGIN { print "P2"; print "80 80"; print "255"
              for (y = 0; y < 80; ++y) { row = ""
                for (x = 0; x < 80; ++x) row = row ((x - 40) ^ 2 + (y - 40) ^ 2 < 900 ? " 0" : " 255")
                print row } }' > "$work/disc.pgm"
-"$work/prefix/bin/sddt" validate "$work/disc.pgm" --json > "$work/disc.json"
+# Without LD_LIBRARY_PATH: the installed programs find sddt's libraries through their relative
+# RUNPATH, and the prefix may be moved (here after installing).
+mv "$work/prefix" "$work/moved"
+env -u LD_LIBRARY_PATH "$work/moved/bin/sddt" validate "$work/disc.pgm" --json > "$work/disc.json"
 grep -q '"admissible": true' "$work/disc.json" || { echo "FAIL: the installed sddt cannot read an image"; cat "$work/disc.json"; exit 1; }
 echo "installed sddt reads images through its codecs module ok"
+# sddt runs its figure, arm and dataset subcommands in the helper programs installed beside it.
+for sub in plot execute bench; do
+  env -u LD_LIBRARY_PATH "$work/moved/bin/sddt" "$sub" --help > "$work/help.txt" 2>&1 ||
+    { echo "FAIL: the installed sddt $sub --help"; cat "$work/help.txt"; exit 1; }
+  grep -q "sddt $sub" "$work/help.txt" || { echo "FAIL: sddt $sub --help printed"; cat "$work/help.txt"; exit 1; }
+done
+for program in sddt sddt-viz sddt-robot sddt-bench; do
+  if env -u LD_LIBRARY_PATH ldd "$work/moved/bin/$program" | grep -E 'libsddt.*not found'; then
+    echo "FAIL: the installed $program does not find sddt's libraries"
+    exit 1
+  fi
+done
+echo "installed programs run from a moved prefix without LD_LIBRARY_PATH ok"
+mv "$work/moved" "$work/prefix"
 
 # The Python package imports from the installed prefix, without LD_LIBRARY_PATH: the module finds
 # the libraries through its relative RPATH.
