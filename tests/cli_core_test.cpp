@@ -48,6 +48,18 @@ class CliCore : public testing::CliTest {
     }
     return rows;
   }
+
+  // A 64-point circle of radius 50 about (100, 100), as a sketch file.
+  std::string WriteCircleCsv() const {
+    const std::string csv = Path("circle.csv");
+    std::ofstream out(csv);
+    out << "x,y\n";
+    for (int k = 0; k < 64; ++k) {
+      const double a = 2 * 3.14159265358979 * k / 64;
+      out << 100 + 50 * std::cos(a) << "," << 100 + 50 * std::sin(a) << "\n";
+    }
+    return csv;
+  }
 };
 
 TEST_F(CliCore, InitInfoRolloutCycle) {
@@ -121,15 +133,7 @@ TEST_F(CliCore, InitInfoRolloutCycle) {
 // image loads geometry's codecs module and decodes it. The loader's own log (LD_DEBUG=files)
 // names every object it opens.
 TEST_F(CliCore, StartsWithoutTheImageCodecsAndLoadsThemForAnImage) {
-  const std::string csv = Path("circle.csv");
-  {
-    std::ofstream out(csv);
-    out << "x,y\n";
-    for (int k = 0; k < 64; ++k) {
-      const double a = 2 * 3.14159265358979 * k / 64;
-      out << 100 + 50 * std::cos(a) << "," << 100 + 50 * std::sin(a) << "\n";
-    }
-  }
+  const std::string csv = WriteCircleCsv();
   const Result sketch = Run("validate '" + csv + "'", "LD_DEBUG=files");
   ASSERT_EQ(sketch.code, 0) << sketch.out << sketch.err;
   EXPECT_EQ(sketch.err.find("libopencv_imgcodecs"), std::string::npos);
@@ -154,15 +158,7 @@ TEST_F(CliCore, StartsWithoutTheImageCodecsAndLoadsThemForAnImage) {
 // ROS's console) live in the helper programs sddt-viz and sddt-robot: `sddt validate` and
 // `sddt fit` start without them, and `sddt plot` / `sddt execute` run the helper that has them.
 TEST_F(CliCore, RunsTheFigureAndRobotCommandsInHelperPrograms) {
-  const std::string csv = Path("circle.csv");
-  {
-    std::ofstream out(csv);
-    out << "x,y\n";
-    for (int k = 0; k < 64; ++k) {
-      const double a = 2 * 3.14159265358979 * k / 64;
-      out << 100 + 50 * std::cos(a) << "," << 100 + 50 * std::sin(a) << "\n";
-    }
-  }
+  const std::string csv = WriteCircleCsv();
   const std::vector<std::string> heavy = {"libsddt_viz",       "libsddt_robot", "libQt5Core",
                                           "libopencv_highgui", "liborocos-kdl", "librosconsole"};
   const Result validate = Run("validate '" + csv + "'", "LD_DEBUG=files");

@@ -1,21 +1,8 @@
 #!/usr/bin/env bash
 # The paper shapes' whole-process fit times and exact H, this tree's `sddt` (A: the finish's dual
 # solved by the active-set method) against the same binary with the libsddt_fit of the commit
-# before (B: NLopt's MMA on the dual), pair by pair with bench/whole_process.sh.
+# before (B: NLopt's MMA on the dual), pair by pair with bench/paper_shapes_pairs.sh.
 #   bench/results/finish_dual/run.sh OLD_FIT_LIB_DIR THREADS RUNS > out.txt
 set -euo pipefail
 old_fit="${1:?directory of the old libsddt_fit}"; threads="${2:?threads}"; runs="${3:?runs}"
-out="$(mktemp -d)"; trap 'rm -rf "$out"' EXIT
-h() {  # the fit's exact H, normalised by the bounding box's diagonal, and its finish's dual time
-  /usr/bin/python3 -c "import json, re, sys; s = json.load(open(sys.argv[1]))['provenance']['summary']
-m = re.search(r'duals ([0-9.e-]+)', s['message'])
-print('H/diagonal %.7f, duals %s s' % (s['hausdorff_normalised'], m.group(1) if m else '-'))" "$1"
-}
-for s in star pentagon arrow knight flower whale dog eagle; do
-  echo "== $s, --threads $threads"
-  bench/whole_process.sh "$runs" \
-    "build/sddt fit datasets/silhouettes/$s.csv --threads $threads -q -o $out/a.json" \
-    "LD_LIBRARY_PATH=$old_fit build/sddt fit datasets/silhouettes/$s.csv --threads $threads -q -o $out/b.json"
-  echo "A: $(h "$out/a.json")"
-  echo "B: $(h "$out/b.json")"
-done
+bench/paper_shapes_pairs.sh "$threads" "$runs" build/sddt "LD_LIBRARY_PATH=$old_fit build/sddt"

@@ -1,15 +1,13 @@
 #!/usr/bin/env bash
 # Start-up and whole-process fit times of this tree's `sddt` (A: the figure, window and arm
 # subcommands in the helper programs sddt-viz and sddt-robot) against an `sddt` built from the
-# commit before (B: one program linking every library), pair by pair with bench/whole_process.sh.
+# commit before (B: one program linking every library), pair by pair with bench/whole_process.sh
+# and, for the fits, bench/paper_shapes_pairs.sh (the committed output predates its dual-time
+# column).
 #   bench/results/helper_programs/run.sh OLD_SDDT THREADS RUNS > out.txt
 set -euo pipefail
 old="${1:?the old sddt program}"; threads="${2:?threads}"; runs="${3:?runs}"
 out="$(mktemp -d)"; trap 'rm -rf "$out"' EXIT
-h() {  # the fit's exact H, normalised by the bounding box's diagonal
-  /usr/bin/python3 -c "import json, sys
-print('H/diagonal %.7f' % json.load(open(sys.argv[1]))['provenance']['summary']['hausdorff_normalised'])" "$1"
-}
 echo "== sddt --help"
 bench/whole_process.sh "$runs" "build/sddt --help" "$old --help"
 echo "== sddt validate datasets/silhouettes/star.csv"
@@ -19,11 +17,4 @@ echo "== sddt plot of the base system's model (A runs sddt-viz)"
 build/sddt init -o "$out/identity.json" >/dev/null
 bench/whole_process.sh "$runs" "build/sddt plot $out/identity.json -o $out/a.png" \
   "$old plot $out/identity.json -o $out/b.png"
-for s in star pentagon arrow knight flower whale dog eagle; do
-  echo "== $s, --threads $threads"
-  bench/whole_process.sh "$runs" \
-    "build/sddt fit datasets/silhouettes/$s.csv --threads $threads -q -o $out/a.json" \
-    "$old fit datasets/silhouettes/$s.csv --threads $threads -q -o $out/b.json"
-  echo "A: $(h "$out/a.json")"
-  echo "B: $(h "$out/b.json")"
-done
+bench/paper_shapes_pairs.sh "$threads" "$runs" build/sddt "$old"
