@@ -15,9 +15,11 @@ print('H/diagonal %.7f, duals %s s' % (s['hausdorff_normalised'], m.group(1) if 
 }
 for s in star pentagon arrow knight flower whale dog eagle; do
   echo "== $s, --threads $threads"
+  rm -f "$out/a.json" "$out/b.json"  # no earlier shape's H stands in for a fit that failed
   bench/whole_process.sh "$runs" \
     "$a fit datasets/silhouettes/$s.csv --threads $threads -q -o $out/a.json" \
     "$b fit datasets/silhouettes/$s.csv --threads $threads -q -o $out/b.json"
-  echo "A: $(h "$out/a.json")"
-  echo "B: $(h "$out/b.json")"
+  ha=$(h "$out/a.json"); hb=$(h "$out/b.json")
+  echo "A: $ha"
+  echo "B: $hb"
 done

@@ -174,6 +174,12 @@ TEST_F(CliCore, RunsTheFigureAndRobotCommandsInHelperPrograms) {
   ASSERT_EQ(plot.code, 0) << plot.err.substr(plot.err.size() > 2000 ? plot.err.size() - 2000 : 0);
   EXPECT_NE(plot.err.find("libsddt_viz"), std::string::npos);
   EXPECT_FALSE(cv::imread(png).empty());
+  // Arguments reach the helper verbatim: a `--` before the positional ones, as the command
+  // accepted when it ran in sddt itself.
+  const std::string png2 = Path("cycles2.png");
+  const Result dashes = Run("plot --kind cycles -o '" + png2 + "' -- '" + model + "'");
+  ASSERT_EQ(dashes.code, 0) << dashes.err;
+  EXPECT_FALSE(cv::imread(png2).empty());
 
   // The helper's usage names the command typed, and its errors keep sddt's exit codes.
   const Result help = Run("execute --help");

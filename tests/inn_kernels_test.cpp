@@ -1,6 +1,8 @@
 // The INN's fast kernels (every instruction set this CPU runs) against the reference
 // implementation: images, inverses, parameter gradients, input cotangents and per-point rows on
 // random networks and ragged batches, to tight tolerances; and repeatable results.
+#include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <limits>
 #include <random>
@@ -15,6 +17,7 @@
 
 #include "sddt/error.hpp"
 #include "sddt/inn.hpp"
+#include "sddt/parallel.hpp"
 #include "testing/architectures.hpp"
 
 namespace sddt {
@@ -301,6 +304,41 @@ TEST(InnKernels, KeptWorkersGiveOneThreadResultsBitForBit) {
     std::exit(0);
   }
   expect_clean_exit(quiet);
+}
+
+// RunOnWorkers called from inside its own work(0) (say, an INN pass inside a split of a fit's
+// serial work): every call of both runs, and the outer one returns only after its other worker.
+// Before, the nested call took over the pool while the outer worker was still due, and the outer
+// call could return with work(1) never run.
+TEST(InnKernels, ANestedRunOnWorkersRunsEveryCall) {
+  for (int trial = 0; trial < 5; ++trial) {
+    std::atomic<int> outer{0}, inner{0};
+    RunOnWorkers(2, [&](int w) {
+      if (w == 1) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      } else {
+        RunOnWorkers(3, [&](int) { ++inner; });
+      }
+      ++outer;
+    });
+    EXPECT_EQ(outer.load(), 2) << "trial " << trial;
+    EXPECT_EQ(inner.load(), 3) << "trial " << trial;
+  }
+  // An exception in any call, nested or not, reaches the caller once every call has returned.
+  std::atomic<int> calls{0};
+  EXPECT_THROW(RunOnWorkers(2,
+                            [&](int w) {
+                              if (w == 0) {
+                                RunOnWorkers(2, [&](int v) {
+                                  ++calls;
+                                  if (v == 0) throw InputError("nested");
+                                });
+                              } else {
+                                ++calls;
+                              }
+                            }),
+               InputError);
+  EXPECT_EQ(calls.load(), 3);
 }
 
 TEST(InnKernels, NonFiniteInputGivesNonFiniteOutput) {

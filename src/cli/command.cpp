@@ -183,7 +183,7 @@ CLI::Option* OutputDirectory(CLI::Option* option, std::vector<std::string> files
 }
 
 int RunProgram(int argc, char** argv, const std::string& description, const std::string& version) {
-  KeepLargeBuffersInTheHeap();  // `sddt` and `sddt-bench`, which `sddt bench` runs
+  KeepLargeBuffersInTheHeap();  // `sddt` and the helper programs it runs (`sddt bench`'s fits)
   // Ctrl-C or a kill during a write leaves no temporary file behind.
   RemoveTemporariesOnSignals();
   CLI::App app{description};

@@ -1,6 +1,7 @@
 #pragma once
-// Subcommand registry of the `sddt` program (and of `sddt-bench`, the harness in bench/): each
-// file registers its subcommands with SDDT_REGISTER_COMMAND, so subcommands live one per file.
+// Subcommand registry of the `sddt` program and of its helper programs (`sddt-viz`, `sddt-robot`,
+// `sddt-bench`): each file registers its subcommands with SDDT_REGISTER_COMMAND, so subcommands
+// live one per file.
 #include <cstdint>
 #include <functional>
 #include <limits>

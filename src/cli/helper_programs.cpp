@@ -16,10 +16,15 @@ namespace {
 std::string ProgramDirectory() {
   char buffer[PATH_MAX];
   const ssize_t size = ::readlink("/proc/self/exe", buffer, sizeof buffer - 1);
-  if (size <= 0) return ".";
+  if (size <= 0) {
+    // Not "." : that would run whatever helper the current directory holds.
+    throw Error(std::string("cannot find the directory of the running program (/proc/self/exe: ") +
+                std::strerror(errno) + ")");
+  }
   std::string path(buffer, static_cast<std::size_t>(size));
   const auto slash = path.rfind('/');
-  return slash == std::string::npos ? "." : path.substr(0, slash);
+  if (slash == std::string::npos) throw Error("/proc/self/exe is not a path: " + path);
+  return path.substr(0, slash);
 }
 
 }  // namespace
@@ -41,7 +46,8 @@ void RunHelperProgram(const std::string& program, const std::string& subcommand,
   for (auto& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
   ::execv(path.c_str(), argv.data());
-  throw Error("cannot run '" + path + "' for `sddt " + subcommand + "`: " + std::strerror(errno) +
+  const int error = errno;  // before anything else can change it
+  throw Error("cannot run '" + path + "' for `sddt " + subcommand + "`: " + std::strerror(error) +
               " (" + program + " is built and installed beside sddt)");
 }
 

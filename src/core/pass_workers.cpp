@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -130,8 +131,19 @@ class PassWorkers {
 }  // namespace
 
 void RunOnPassWorkers(int workers, const std::function<void(int)>& work) {
-  if (workers <= 1) {
-    work(0);
+  // A call from inside work(0) of this thread's own pass would hand its work to the workers that
+  // are still in the outer pass: it runs its calls here, one after the other, instead.
+  thread_local bool in_pass = false;
+  if (workers <= 1 || in_pass) {
+    std::exception_ptr first;
+    for (int w = 0; w < std::max(1, workers); ++w) {
+      try {
+        work(w);
+      } catch (...) {
+        if (!first) first = std::current_exception();
+      }
+    }
+    if (first) std::rethrow_exception(first);
     return;
   }
   // A forked child has the parent's pool but none of its threads: it leaves that pool alone
@@ -145,6 +157,11 @@ void RunOnPassWorkers(int workers, const std::function<void(int)>& work) {
   thread_local Holder holder;
   if (holder.pool && holder.pool->pid() != getpid()) holder.pool = nullptr;
   if (!holder.pool) holder.pool = new PassWorkers();
+  struct InPass {
+    bool& flag;
+    explicit InPass(bool& f) : flag(f) { flag = true; }
+    ~InPass() { flag = false; }
+  } mark(in_pass);
   holder.pool->Run(workers, work);
 }
 

@@ -9,9 +9,10 @@
 namespace sddt::internal {
 
 // Runs work(w) for w = 0 .. workers - 1, w = 0 on the calling thread, the others on this thread's
-// kept workers (started on first use, more when asked for more); returns when every call has
-// returned, rethrowing the first exception one of them threw. After a fork the child starts
-// workers of its own.
+// kept workers (started on first use, more when asked for more, kept for the thread's lifetime);
+// returns when every call has returned, rethrowing an exception one of them threw (work(0)'s
+// when it threw). A call made from inside work(0) runs its calls on the calling thread in turn.
+// After a fork the child starts workers of its own.
 void RunOnPassWorkers(int workers, const std::function<void(int)>& work);
 
 }  // namespace sddt::internal

@@ -33,11 +33,12 @@ echo "installed sddt reads images through its codecs module ok"
 for sub in plot execute bench; do
   env -u LD_LIBRARY_PATH "$work/moved/bin/sddt" "$sub" --help > "$work/help.txt" 2>&1 ||
     { echo "FAIL: the installed sddt $sub --help"; cat "$work/help.txt"; exit 1; }
-  grep -q "sddt $sub" "$work/help.txt" || { echo "FAIL: sddt $sub --help printed"; cat "$work/help.txt"; exit 1; }
+  grep -q "^Usage: sddt $sub " "$work/help.txt" || { echo "FAIL: sddt $sub --help printed"; cat "$work/help.txt"; exit 1; }
 done
 for program in sddt sddt-viz sddt-robot sddt-bench; do
-  if env -u LD_LIBRARY_PATH ldd "$work/moved/bin/$program" | grep -E 'libsddt.*not found'; then
-    echo "FAIL: the installed $program does not find sddt's libraries"
+  libraries=$(env -u LD_LIBRARY_PATH ldd "$work/moved/bin/$program")
+  if echo "$libraries" | grep -E 'not found'; then
+    echo "FAIL: the installed $program does not find its libraries"
     exit 1
   fi
 done
