@@ -29,10 +29,15 @@ std::string ProgramDirectory() {
 
 }  // namespace
 
-std::string HelperDescription(const std::string& name) {
+const HelperCommand* FindHelperCommand(const std::string& name) {
   for (const HelperCommand& command : kHelperCommands) {
-    if (name == command.name) return command.description;
+    if (name == command.name) return &command;
   }
+  return nullptr;
+}
+
+std::string HelperDescription(const std::string& name) {
+  if (const HelperCommand* command = FindHelperCommand(name)) return command->description;
   throw std::logic_error("no helper subcommand '" + name + "'");
 }
 

@@ -31,6 +31,9 @@ inline constexpr HelperCommand kHelperCommands[] = {
      "Interactive window: draw a closed stroke on the camera image and fit it"},
 };
 
+// The entry of kHelperCommands named `name`, or nullptr.
+const HelperCommand* FindHelperCommand(const std::string& name);
+
 // The description of a helper's subcommand (throws std::logic_error for a name not above).
 std::string HelperDescription(const std::string& name);
 

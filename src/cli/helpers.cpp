@@ -1,5 +1,7 @@
-// The subcommands that run in helper programs (helper_programs.hpp): `sddt` lists them and hands
-// their arguments to the helper unchanged (--help included), so it links none of their code.
+// The subcommands that run in helper programs (helper_programs.hpp), as `sddt --help` lists them.
+// main.cpp hands a line that starts with one to its program before anything is parsed (so the
+// arguments arrive verbatim, a leading `--` included); these forwarders, which pass on what CLI11
+// leaves (--help included), are the same hand-over for any line that reaches the parser.
 #include <string>
 
 #include "command.hpp"
