@@ -280,16 +280,14 @@ struct TileOut {
   vd s[kVectors], exp_s[kVectors], t[kVectors], th[kVectors], dw[kVectors];
 };
 
-// Subnet `base` on the tile's conditioning values u (kVectors vectors): fills the scratch's
-// features and layers and `out`. Not inlined: the forward, inverse and reverse passes then run
-// the same instructions (contracted multiply-adds included), so F^-1 undoes F up to the affine
-// steps' rounding, as in the reference.
-__attribute__((noinline)) void Subnet(const Net& net, const double* base, const vd* u, Scratch& w, TileOut& out) {
-  const int K = net.frequencies, W = net.width;
+// The subnet's features on the tile's conditioning values u into the scratch, and dw/du. Not
+// inlined: the reverse pass recomputes them with the forward pass's instructions, bit for bit.
+__attribute__((noinline)) void Features(const Net& net, const vd* u, Scratch& w, vd* dw) {
+  const int K = net.frequencies;
   for (int v = 0; v < kVectors; ++v) {
     const vd th = TanhAccurate(u[v] * (1.0 / kInputSaturation));
     const vd x = kInputSaturation * th;
-    out.dw[v] = 1.0 - th * th;
+    dw[v] = 1.0 - th * th;
     w.features[v] = x;
     if (K == 0) continue;
     vd s1, c1;
@@ -303,6 +301,15 @@ __attribute__((noinline)) void Subnet(const Net& net, const double* base, const 
       sk = next;
     }
   }
+}
+
+// Subnet `base` on the tile's conditioning values u (kVectors vectors): fills the scratch's
+// features and layers and `out`. Not inlined: the forward and inverse passes then run the same
+// instructions (contracted multiply-adds included), so F^-1 undoes F up to the affine steps'
+// rounding, as in the reference.
+__attribute__((noinline)) void Subnet(const Net& net, const double* base, const vd* u, Scratch& w, TileOut& out) {
+  const int W = net.width;
+  Features(net, u, w, out.dw);
   const vd* in = w.features;
   int in_rows = net.features();
   for (int l = 0; l < net.depth; ++l) {
@@ -466,6 +473,53 @@ void Rotate(const double* R, bool transpose, int count, Scratch& w) {
   Rotate(R, transpose, count, w.row0, w.row1);
 }
 
+// Where a tape keeps coupling q's subnet values of one tile, after the chunk's coordinates: per
+// tile, the activations of every hidden layer (then their pre-activations for silu) in the
+// scratch's order, then tanh(raw / clamp) and exp(s), kVectors vectors each. The tape's storage
+// is only double-aligned, hence Load and Store.
+inline double* SubnetTape(const Net& net, double* tape, int q, int tile) {
+  const std::size_t per_point = SubnetTapeDoubles(net);
+  return tape + static_cast<std::size_t>(4) * net.blocks * kChunk +
+         per_point * (static_cast<std::size_t>(q) * kChunk + static_cast<std::size_t>(tile) * kTile);
+}
+inline const double* SubnetTape(const Net& net, const double* tape, int q, int tile) {
+  return SubnetTape(net, const_cast<double*>(tape), q, tile);
+}
+
+// The layers' values the reverse pass needs, vectors of the scratch's pre and post.
+inline int TapedLayerVectors(const Net& net) { return net.depth * net.width * kVectors; }
+
+void KeepSubnet(const Net& net, const Scratch& w, const TileOut& out, double* kept) {
+  const int layers = TapedLayerVectors(net);
+  for (int k = 0; k < layers; ++k) Store(kept + k * kLanes, w.post[k]);
+  kept += layers * kLanes;
+  if (net.silu) {
+    for (int k = 0; k < layers; ++k) Store(kept + k * kLanes, w.pre[k]);
+    kept += layers * kLanes;
+  }
+  for (int v = 0; v < kVectors; ++v) {
+    Store(kept + v * kLanes, out.th[v]);
+    Store(kept + (kVectors + v) * kLanes, out.exp_s[v]);
+  }
+}
+
+// The forward pass's subnet on a tile from the tape: the layers and out's th and exp_s from what
+// KeepSubnet stored, the features and dw/du recomputed by the same instructions.
+void RestoreSubnet(const Net& net, const double* kept, const vd* u, Scratch& w, TileOut& out) {
+  Features(net, u, w, out.dw);
+  const int layers = TapedLayerVectors(net);
+  for (int k = 0; k < layers; ++k) w.post[k] = Load(kept + k * kLanes);
+  kept += layers * kLanes;
+  if (net.silu) {
+    for (int k = 0; k < layers; ++k) w.pre[k] = Load(kept + k * kLanes);
+    kept += layers * kLanes;
+  }
+  for (int v = 0; v < kVectors; ++v) {
+    out.th[v] = Load(kept + v * kLanes);
+    out.exp_s[v] = Load(kept + (kVectors + v) * kLanes);
+  }
+}
+
 void ForwardChunk(const Net& net, double* v, int count, double* tape, double* memory) {
   Scratch w(net, memory);
   SplitRows(v, count, w);
@@ -487,6 +541,7 @@ void ForwardChunk(const Net& net, double* v, int count, double* tape, double* me
       }
       for (int tile = 0; tile < tiles; ++tile) {
         Subnet(net, base, uj + tile * kVectors, w, out);
+        if (tape) KeepSubnet(net, w, out, SubnetTape(net, tape, q, tile));
         vd* x = xi + tile * kVectors;
         for (int k = 0; k < kVectors; ++k) x[k] = x[k] * out.exp_s[k] + out.t[k];
       }
@@ -621,7 +676,7 @@ void BackwardChunk(const Net& net, const double* tape, double* G, int count, dou
           xi[v] = Load(t_xi + (tile * kVectors + v) * kLanes);
           g[v] = gi_row[tile * kVectors + v];
         }
-        Subnet(net, base, u, w, out);
+        RestoreSubnet(net, SubnetTape(net, tape, q, tile), u, w, out);
         for (int v = 0; v < kVectors; ++v) {
           gi_row[tile * kVectors + v] = g[v] * out.exp_s[v];
           d_raw[v] = g[v] * xi[v] * out.exp_s[v] * (1.0 - out.th[v] * out.th[v]);

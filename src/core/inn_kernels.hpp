@@ -9,9 +9,11 @@
 // Layout: a batch is processed in chunks of kChunk points (the last one ragged); within a chunk the
 // kernels run coupling by coupling over tiles of points held in SIMD registers (points in lanes).
 // A tape holds, per chunk and coupling, the updated coordinate before the coupling and the
-// conditioning one; the reverse pass recomputes the subnet from them (cheaper than storing its
-// layers, and the tape stays small enough for cache). The single-point paths (point_subnet) put
-// a subnet's hidden units in the lanes instead, since one point cannot fill them.
+// conditioning one, then the subnet's hidden activations, tanh(raw / clamp) and exp(s) per point:
+// the reverse pass recomputes only the features from them, not the whole subnet (its hidden
+// layers are most of the forward pass's work; the features are a sixth of it, and storing them
+// too gained 2 % for 1.7 times the tape). The single-point paths (point_subnet) put a subnet's
+// hidden units in the lanes instead, since one point cannot fill them.
 #include <cstddef>
 #include <cstdint>
 
@@ -35,9 +37,17 @@ struct Net {
   int features() const { return 1 + 2 * frequencies; }
 };
 
-// Doubles of tape per chunk.
+// Doubles of tape per point and coupling for its subnet: the hidden layers' activations (and
+// pre-activations, which silu's derivative needs), tanh(raw / clamp) and exp(s).
+inline std::size_t SubnetTapeDoubles(const Net& net) {
+  return static_cast<std::size_t>(net.silu ? 2 : 1) * static_cast<std::size_t>(net.depth) *
+             static_cast<std::size_t>(net.width) +
+         2;
+}
+
+// Doubles of tape per chunk: two coordinates and the subnet's values per point and coupling.
 inline std::size_t TapeDoublesPerChunk(const Net& net) {
-  return static_cast<std::size_t>(4) * static_cast<std::size_t>(net.blocks) * kChunk;
+  return (4 + 2 * SubnetTapeDoubles(net)) * static_cast<std::size_t>(net.blocks) * kChunk;
 }
 
 struct Table {

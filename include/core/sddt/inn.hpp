@@ -107,7 +107,9 @@ struct InnTape {
   std::vector<Chunk> chunks;
   int num_points = 0;
   // The fast kernels' tape instead of `chunks`: per chunk of 256 points and coupling, the updated
-  // and the conditioning coordinate before it (the reverse pass recomputes each subnet from them).
+  // and the conditioning coordinate before it and the subnet's hidden activations, tanh(raw /
+  // clamp) and exp(s) (the reverse pass recomputes only the features; 2.5 KiB per point at the
+  // fit's default architecture).
   std::vector<double> states;
   bool fast = false;  // true when `states` holds the tape
   // The kernels that wrote `states` (never kAuto or kReference): the reverse pass runs the same
