@@ -601,7 +601,8 @@ Eigen::Matrix2Xd CouplingInn::JacobianVectorProduct(
 void CouplingInn::BackwardFast(const InnTape& tape, Eigen::Matrix2Xd& G,
                                Eigen::VectorXd* grad_theta, Eigen::MatrixXd* per_point) const {
   // The kernels that made the tape, even when this network has been switched since (to the
-  // reference or another instruction set): the subnets recomputed here must match them.
+  // reference or another instruction set): the tape is laid out in their tiles, and the features
+  // recomputed here must match theirs.
   const inn_kernels::Table& table = *KernelTable(tape.kernels);
   const inn_kernels::Net net = KernelNet();
   const Eigen::Index m = G.cols();
