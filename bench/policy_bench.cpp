@@ -114,17 +114,23 @@ void BM_PolicyVelocityBatchViaJacobians(benchmark::State& state) {
 BENCHMARK(BM_PolicyVelocityBatchViaJacobians)->DenseRange(3, 4)->Unit(benchmark::kMillisecond);
 
 // Second argument of the INN benchmarks: 0 the reference implementation (the kernels before the
-// fast ones), 1 the fast kernels this CPU runs (kAuto), so one run measures both side by side.
+// fast ones), 1 the fast kernels, so one run measures both side by side. The fast ones are those
+// SDDT_INN_KERNELS names (baseline, avx2 or avx512: another machine's kernels measured on this
+// one), else the best this CPU runs.
 sddt::CouplingInn BenchInn(const benchmark::State& state) {
   sddt::CouplingInn inn(Architecture(static_cast<int>(state.range(0))));
   inn.Initialise(1, 0.3);
-  inn.set_kernels(state.range(1) == 0 ? sddt::InnKernels::kReference : sddt::InnKernels::kAuto);
+  const sddt::InnKernels chosen = inn.kernels();  // the environment's choice, else kAuto
+  inn.set_kernels(state.range(1) == 0              ? sddt::InnKernels::kReference
+                  : chosen == sddt::InnKernels::kReference ? sddt::InnKernels::kAuto
+                                                           : chosen);
   return inn;
 }
 
 void LabelKernels(benchmark::State& state, const sddt::CouplingInn& inn) {
-  state.SetLabel(std::string(state.range(1) == 0 ? "reference" : sddt::ToString(sddt::BestInnKernels())) +
-                 ", " + inn.architecture().Describe());
+  const sddt::InnKernels kernels =
+      inn.kernels() == sddt::InnKernels::kAuto ? sddt::BestInnKernels() : inn.kernels();
+  state.SetLabel(std::string(sddt::ToString(kernels)) + ", " + inn.architecture().Describe());
   state.counters["parameters"] = inn.architecture().NumParameters();
 }
 
