@@ -952,15 +952,26 @@ CouplingInn::SubnetValue CouplingInn::SubnetPointOfOrder(int q, double u,
   return r;
 }
 
+namespace {
+
+// The kernels' subnet at one value as a SubnetValue (a template: the type is CouplingInn's own).
+template <typename Value>
+Value KernelSubnetPoint(const inn_kernels::Table& table, const inn_kernels::Net& net, int q,
+                        double u, bool second, InnWorkspace& ws) noexcept {
+  double out[7];
+  table.point_subnet(net, q, u, second, out, ws.kernel_scratch.data());
+  return Value{out[0], out[1], out[2], out[3], out[4], out[5], out[6]};
+}
+
+}  // namespace
+
 CouplingInn::SubnetValue CouplingInn::SubnetPoint(int q, double u, bool second,
                                                   InnWorkspace& ws) const noexcept {
   // The fast kernels' version: the same formulas vectorised over the hidden units, 2.1 to 2.7
   // times faster (bench/results/single_query/). Both give s, t and their first derivatives with
   // the same bits whether or not the second derivatives are asked for.
   if (const inn_kernels::Table* table = ActiveTable(architecture_, kernels_)) {
-    double out[7];
-    table->point_subnet(KernelNet(), q, u, second, out, ws.kernel_scratch.data());
-    return {out[0], out[1], out[2], out[3], out[4], out[5], out[6]};
+    return KernelSubnetPoint<SubnetValue>(*table, KernelNet(), q, u, second, ws);
   }
   return second ? SubnetPointOfOrder<3>(q, u, ws) : SubnetPointOfOrder<2>(q, u, ws);
 }
@@ -997,11 +1008,15 @@ Eigen::Vector2d CouplingInn::ForwardPoint(const Eigen::Vector2d& y, Eigen::Matri
   Eigen::Matrix2d J = Eigen::Matrix2d::Identity();
   // H[m] = d^2 v_m / dy^2 of the current state, by the chain rule through each step.
   Hessians2 H = {Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
+  // The kernels and their view of the network once per point, not per coupling (9 % of a query).
+  const inn_kernels::Table* table = ActiveTable(architecture_, kernels_);
+  const inn_kernels::Net net = table ? KernelNet() : inn_kernels::Net{};
   for (int b = 0; b < a.blocks; ++b) {
     for (int c = 0; c < 2; ++c) {
       const int q = 2 * b + c;
       const int i = c, j = 1 - c;
-      const SubnetValue sv = SubnetPoint(q, v[j], second, ws);
+      const SubnetValue sv = table ? KernelSubnetPoint<SubnetValue>(*table, net, q, v[j], second, ws)
+                                   : SubnetPoint(q, v[j], second, ws);
       const double a_ij = v[i] * sv.exp_s * sv.ds + sv.dt;
       if (second) {
         // H_i <- e^s H_i + a_ij H_j + J^T (coupling Hessian) J, rows i and j of J only.
@@ -1038,6 +1053,9 @@ void CouplingInn::InverseWithJacobian(const Eigen::Vector2d& x, Eigen::Vector2d*
   // N = dv/dx: N <- A^-1 N, exact step by step.
   Eigen::Matrix2d M = Eigen::Matrix2d::Identity(), N = Eigen::Matrix2d::Identity();
   Hessians2 H = {Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
+  // The kernels and their view of the network once per point, not per coupling (9 % of a query).
+  const inn_kernels::Table* table = ActiveTable(architecture_, kernels_);
+  const inn_kernels::Net net = table ? KernelNet() : inn_kernels::Net{};
   for (int b = a.blocks - 1; b >= 0; --b) {
     const Eigen::Matrix2d& R = rotations_[b];
     v = R.transpose() * v;
@@ -1050,7 +1068,8 @@ void CouplingInn::InverseWithJacobian(const Eigen::Vector2d& x, Eigen::Vector2d*
     for (int c = 1; c >= 0; --c) {
       const int q = 2 * b + c;
       const int i = c, j = 1 - c;
-      const SubnetValue sv = SubnetPoint(q, v[j], second, ws);
+      const SubnetValue sv = table ? KernelSubnetPoint<SubnetValue>(*table, net, q, v[j], second, ws)
+                                   : SubnetPoint(q, v[j], second, ws);
       v[i] = (v[i] - sv.t) / sv.exp_s;
       const double a_ij = v[i] * sv.exp_s * sv.ds + sv.dt;
       if (second) {
