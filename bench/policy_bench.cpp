@@ -120,10 +120,9 @@ BENCHMARK(BM_PolicyVelocityBatchViaJacobians)->DenseRange(3, 4)->Unit(benchmark:
 sddt::CouplingInn BenchInn(const benchmark::State& state) {
   sddt::CouplingInn inn(Architecture(static_cast<int>(state.range(0))));
   inn.Initialise(1, 0.3);
-  const sddt::InnKernels chosen = inn.kernels();  // the environment's choice, else kAuto
-  inn.set_kernels(state.range(1) == 0              ? sddt::InnKernels::kReference
-                  : chosen == sddt::InnKernels::kReference ? sddt::InnKernels::kAuto
-                                                           : chosen);
+  const sddt::InnKernels named = inn.kernels();  // SDDT_INN_KERNELS's choice, else kAuto
+  const sddt::InnKernels fast = named == sddt::InnKernels::kReference ? sddt::InnKernels::kAuto : named;
+  inn.set_kernels(state.range(1) == 0 ? sddt::InnKernels::kReference : fast);
   return inn;
 }
 

@@ -954,7 +954,10 @@ CouplingInn::SubnetValue CouplingInn::SubnetPointOfOrder(int q, double u,
 
 namespace {
 
-// The kernels' subnet at one value as a SubnetValue (a template: the type is CouplingInn's own).
+// The kernels' subnet at one value as a SubnetValue (a template: the type is CouplingInn's own):
+// the same formulas as the reference vectorised over the hidden units, 2.1 to 2.7 times faster
+// (bench/results/single_query/), with s, t and their first derivatives the same bits whether or
+// not the second derivatives are asked for. The single-point paths resolve table and net once.
 template <typename Value>
 Value KernelSubnetPoint(const inn_kernels::Table& table, const inn_kernels::Net& net, int q,
                         double u, bool second, InnWorkspace& ws) noexcept {
@@ -967,12 +970,8 @@ Value KernelSubnetPoint(const inn_kernels::Table& table, const inn_kernels::Net&
 
 CouplingInn::SubnetValue CouplingInn::SubnetPoint(int q, double u, bool second,
                                                   InnWorkspace& ws) const noexcept {
-  // The fast kernels' version: the same formulas vectorised over the hidden units, 2.1 to 2.7
-  // times faster (bench/results/single_query/). Both give s, t and their first derivatives with
-  // the same bits whether or not the second derivatives are asked for.
-  if (const inn_kernels::Table* table = ActiveTable(architecture_, kernels_)) {
-    return KernelSubnetPoint<SubnetValue>(*table, KernelNet(), q, u, second, ws);
-  }
+  // The reference's; with the kernels, ForwardPoint and InverseWithJacobian call
+  // KernelSubnetPoint instead.
   return second ? SubnetPointOfOrder<3>(q, u, ws) : SubnetPointOfOrder<2>(q, u, ws);
 }
 
@@ -1008,7 +1007,8 @@ Eigen::Vector2d CouplingInn::ForwardPoint(const Eigen::Vector2d& y, Eigen::Matri
   Eigen::Matrix2d J = Eigen::Matrix2d::Identity();
   // H[m] = d^2 v_m / dy^2 of the current state, by the chain rule through each step.
   Hessians2 H = {Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
-  // The kernels and their view of the network once per point, not per coupling (9 % of a query).
+  // The kernels and their view of the network once per point, not per coupling (9 % of a query);
+  // no table: the reference.
   const inn_kernels::Table* table = ActiveTable(architecture_, kernels_);
   const inn_kernels::Net net = table ? KernelNet() : inn_kernels::Net{};
   for (int b = 0; b < a.blocks; ++b) {
@@ -1053,7 +1053,8 @@ void CouplingInn::InverseWithJacobian(const Eigen::Vector2d& x, Eigen::Vector2d*
   // N = dv/dx: N <- A^-1 N, exact step by step.
   Eigen::Matrix2d M = Eigen::Matrix2d::Identity(), N = Eigen::Matrix2d::Identity();
   Hessians2 H = {Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
-  // The kernels and their view of the network once per point, not per coupling (9 % of a query).
+  // The kernels and their view of the network once per point, not per coupling (9 % of a query);
+  // no table: the reference.
   const inn_kernels::Table* table = ActiveTable(architecture_, kernels_);
   const inn_kernels::Net net = table ? KernelNet() : inn_kernels::Net{};
   for (int b = a.blocks - 1; b >= 0; --b) {

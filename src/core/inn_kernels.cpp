@@ -473,50 +473,55 @@ void Rotate(const double* R, bool transpose, int count, Scratch& w) {
   Rotate(R, transpose, count, w.row0, w.row1);
 }
 
-// Where a tape keeps coupling q's subnet values of one tile, after the chunk's coordinates: per
-// tile, the activations of every hidden layer (then their pre-activations for silu) in the
-// scratch's order, then tanh(raw / clamp) and exp(s), kVectors vectors each. The tape's storage
-// is only double-aligned, hence Load and Store.
-inline double* SubnetTape(const Net& net, double* tape, int q, int tile) {
-  const std::size_t per_point = SubnetTapeDoubles(net);
-  return tape + static_cast<std::size_t>(4) * net.blocks * kChunk +
-         per_point * (static_cast<std::size_t>(q) * kChunk + static_cast<std::size_t>(tile) * kTile);
-}
-inline const double* SubnetTape(const Net& net, const double* tape, int q, int tile) {
-  return SubnetTape(net, const_cast<double*>(tape), q, tile);
-}
-
-// The layers' values the reverse pass needs, vectors of the scratch's pre and post.
+// Where a tape keeps coupling q's subnet values of one tile, after the chunk's coordinates: the
+// activations of every hidden layer (then their pre-activations, for silu only) in the scratch's
+// order, then tanh(raw / clamp) and exp(s), kVectors vectors each. The tape's storage is only
+// double-aligned, hence Load and Store. (Writable pointers: the forward pass writes through them,
+// the reverse pass only reads its const tape.)
+struct TapedTile {
+  double* post;
+  double* pre;  // null unless silu
+  double* th;
+  double* exp_s;
+};
 inline int TapedLayerVectors(const Net& net) { return net.depth * net.width * kVectors; }
+TapedTile SubnetTape(const Net& net, const double* tape, int q, int tile) {
+  double* p = const_cast<double*>(tape) + static_cast<std::size_t>(4) * net.blocks * kChunk +
+              SubnetTapeDoubles(net) *
+                  (static_cast<std::size_t>(q) * kChunk + static_cast<std::size_t>(tile) * kTile);
+  const int layer_doubles = TapedLayerVectors(net) * kLanes;
+  TapedTile t;
+  t.post = p;
+  p += layer_doubles;
+  t.pre = net.silu ? p : nullptr;
+  if (net.silu) p += layer_doubles;
+  t.th = p;
+  t.exp_s = p + kVectors * kLanes;
+  return t;
+}
 
-void KeepSubnet(const Net& net, const Scratch& w, const TileOut& out, double* kept) {
-  const int layers = TapedLayerVectors(net);
-  for (int k = 0; k < layers; ++k) Store(kept + k * kLanes, w.post[k]);
-  kept += layers * kLanes;
-  if (net.silu) {
-    for (int k = 0; k < layers; ++k) Store(kept + k * kLanes, w.pre[k]);
-    kept += layers * kLanes;
+void KeepSubnet(const Net& net, const Scratch& w, const TileOut& out, const TapedTile& kept) {
+  for (int k = 0; k < TapedLayerVectors(net); ++k) {
+    Store(kept.post + k * kLanes, w.post[k]);
+    if (kept.pre) Store(kept.pre + k * kLanes, w.pre[k]);
   }
   for (int v = 0; v < kVectors; ++v) {
-    Store(kept + v * kLanes, out.th[v]);
-    Store(kept + (kVectors + v) * kLanes, out.exp_s[v]);
+    Store(kept.th + v * kLanes, out.th[v]);
+    Store(kept.exp_s + v * kLanes, out.exp_s[v]);
   }
 }
 
 // The forward pass's subnet on a tile from the tape: the layers and out's th and exp_s from what
 // KeepSubnet stored, the features and dw/du recomputed by the same instructions.
-void RestoreSubnet(const Net& net, const double* kept, const vd* u, Scratch& w, TileOut& out) {
+void RestoreSubnet(const Net& net, const TapedTile& kept, const vd* u, Scratch& w, TileOut& out) {
   Features(net, u, w, out.dw);
-  const int layers = TapedLayerVectors(net);
-  for (int k = 0; k < layers; ++k) w.post[k] = Load(kept + k * kLanes);
-  kept += layers * kLanes;
-  if (net.silu) {
-    for (int k = 0; k < layers; ++k) w.pre[k] = Load(kept + k * kLanes);
-    kept += layers * kLanes;
+  for (int k = 0; k < TapedLayerVectors(net); ++k) {
+    w.post[k] = Load(kept.post + k * kLanes);
+    if (kept.pre) w.pre[k] = Load(kept.pre + k * kLanes);
   }
   for (int v = 0; v < kVectors; ++v) {
-    out.th[v] = Load(kept + v * kLanes);
-    out.exp_s[v] = Load(kept + (kVectors + v) * kLanes);
+    out.th[v] = Load(kept.th + v * kLanes);
+    out.exp_s[v] = Load(kept.exp_s + v * kLanes);
   }
 }
 
