@@ -73,7 +73,8 @@ struct Attempt {
   FitOptions options;
   solvers::BackendResult result;
   Model model;
-  bool evaluated = false;  // false: non-finite parameters
+  bool evaluated = false;  // false: no result that can be evaluated (see `unusable`)
+  std::string unusable;    // why not, when not evaluated
   CycleEvaluation evaluation;
   Verdict verdict;
   bool stopped_by_user = false, time_up = false;
@@ -505,27 +506,50 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
     a.model.base.direction = direction;
     a.model.normalisation = normalisation;
     a.model.X_WS = sketch.X_WS();
-    if (a.model.parameters.allFinite()) {
+    if (!a.model.parameters.allFinite()) {
+      a.unusable = "the solver returned non-finite parameters";
+      return a;
+    }
+    try {
       // The same evaluation as `sddt eval`, in the sketch's units.
       a.evaluation = EvaluateCycle(a.model, cleaned);
       a.verdict = JudgeCycle(a.evaluation, options.verdict);
       a.evaluated = true;
+    } catch (const InputError&) {
+      throw;
+    } catch (const Error& e) {  // a cycle beyond double precision: no model file could hold it
+      a.unusable = e.what();
     }
     return a;
   };
-  Attempt best = attempt(sized);
+  // A first attempt that cannot be used (e.g. its network is not invertible in double precision
+  // on the cycle) is a failed result, not the end of the fit: the fallbacks below still run.
+  Attempt best;
+  try {
+    best = attempt(sized);
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error& e) {
+    best.options = sized;
+    best.unusable = e.what();
+  }
   // After a poor verdict: the fallback schedules, each while the best result is still poor and
   // the budget lasts; a candidate is kept only when it is better and ran to its end (a candidate
   // cut by the time limit is not kept, so the result does not depend on the machine's load more
   // than the first attempt's does). A good first fit costs nothing more. An explicit evaluation
   // budget covers one attempt: no fallback. Only the default pipeline has one (the other solvers
   // are the comparisons, run as they are).
+  std::string tried;  // what the fallbacks gave, for the message
   if (options.fallback && options.solver == Solver::kDefault && options.max_iterations == 0) {
-    std::string tried;
     double previous_seconds = 0.0;  // wall time of the schedule before
+    const bool first_usable = best.evaluated;
     for (const Fallback& fallback : FallbackSchedules(sized)) {
       if (best.evaluated && best.verdict.verdict == FitVerdict::kGood) break;
       if (best.stopped_by_user || best.time_up) break;
+      if (fallback.finish_only && !best.evaluated) {  // nothing usable to finish from
+        tried += (tried.empty() ? "" : "; ") + fallback.name + " skipped (no usable result to finish)";
+        continue;
+      }
       const auto schedule_start = solvers::BackendContext::Clock::now();
       const double left =
           options.max_time_in_seconds -
@@ -544,8 +568,9 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
       try {
         candidate = fallback.finish_only ? attempt(fallback.options, &best.result.x)
                                          : attempt(fallback.options);
-      } catch (const Error&) {  // e.g. a cycle the evaluation cannot use: not a result
+      } catch (const Error& e) {  // e.g. a cycle the stages cannot use: not a result
         candidate.evaluated = false;
+        candidate.unusable = e.what();
       }
       if (fallback.finish_only && candidate.evaluated) {
         // The stages' counts and status carry over to the finished result.
@@ -581,7 +606,11 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
           std::chrono::duration<double>(solvers::BackendContext::Clock::now() - schedule_start)
               .count();
     }
-    if (!tried.empty()) best.result.message += "; poor verdict, fallbacks: " + tried;
+    if (!tried.empty()) {
+      best.result.message +=
+          std::string(first_usable ? "; poor verdict" : "; first attempt unusable") +
+          ", fallbacks: " + tried;
+    }
   }
 
   const solvers::BackendResult& result = best.result;
@@ -601,8 +630,9 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
   s.jacobian_evaluations = result.jacobian_evaluations;
   if (!best.evaluated) {
     s.termination = FitTermination::kFailure;
-    s.message = "the solver returned non-finite parameters";
-    s.verdict_reasons = {s.message};
+    s.message = "no usable result: " + best.unusable;
+    if (!tried.empty()) s.message += "; fallbacks: " + tried;
+    s.verdict_reasons = {best.unusable};
   } else {
     const CycleEvaluation& h = best.evaluation;
     s.hausdorff = h.hausdorff;

@@ -17,6 +17,7 @@
 #include "sddt/error.hpp"
 #include "sddt/evaluation.hpp"
 #include "sddt/fit.hpp"
+#include "sddt/inn.hpp"
 #include "sddt/polyline_distance.hpp"
 #include "sddt/sketch.hpp"
 #include "sddt/stroke_repair.hpp"
@@ -622,6 +623,44 @@ TEST_F(StrokeRepairCli, FitTakesAStrokesFile) {
   const auto strict = Run("validate '" + path + "' --no-repair");
   EXPECT_EQ(strict.code, 3);
   EXPECT_NE(strict.out.find("pen lifted"), std::string::npos) << strict.out;
+}
+
+TEST_F(StrokeRepairCli, AFitWithNoUsableResultFailsCleanly) {
+  // A hand-drawn oak leaf (0.4 px of jitter) whose first attempt ends, on the AVX-512 kernels'
+  // arithmetic, at a network that is not invertible in double precision on the cycle. Fit used to
+  // throw from that attempt's evaluation, before any fallback could run: `sddt fit` printed
+  // "sddt: error: the image of the circle is unusable ..." and wrote no summary. It is a failed
+  // attempt now; without fallbacks, a failed fit with its summary and the reason, and no model.
+  if (!IsSupported(InnKernels::kAvx512)) GTEST_SKIP() << "the case needs the AVX-512 kernels";
+  const Eigen::Matrix2Xd outline = Outline("oak-leaf");
+  HandStrokeParams h;
+  h.points = static_cast<int>(Perimeter(outline));
+  h.start = 0.2;
+  h.seed = 5;
+  h.overshoot = 0.04;
+  h.jitter = 0.4;
+  h.hesitation_at = 0.3;
+  h.spike = 3.0;
+  const std::string stroke = Path("oak-hand.csv"), model = Path("model.json"),
+                    summary = Path("summary.json");
+  WriteSketchCsv(HandStroke(outline, h), stroke);
+  const auto fit = Run("fit '" + stroke + "' -o '" + model + "' --summary '" + summary +
+                           "' --no-fallback --threads 1 --max-time 600 -q",
+                       "SDDT_INN_KERNELS=avx512");
+  if (fit.code == 0) {
+    GTEST_SKIP() << "this build's first attempt is usable: the case is not reached\n" << fit.err;
+  }
+  EXPECT_EQ(fit.code, 1) << fit.err;
+  EXPECT_NE(fit.err.find("the fit failed; no model was written"), std::string::npos) << fit.err;
+  EXPECT_EQ(fit.err.find("sddt: error:"), std::string::npos) << fit.err;
+  EXPECT_FALSE(std::filesystem::exists(model));
+  ASSERT_TRUE(std::filesystem::exists(summary)) << fit.err;
+  std::ifstream in(summary);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["termination"], "FAILURE");
+  const std::string message = j["message"];
+  EXPECT_EQ(message.rfind("no usable result: ", 0), 0u) << message;
+  EXPECT_NE(message.find("not invertible in double precision"), std::string::npos) << message;
 }
 
 }  // namespace
