@@ -27,6 +27,13 @@ namespace {
 
 // Enough rounds for loops nested in loops; each round removes at least one.
 constexpr int kMaxLoopRounds = 64;
+// A loop at least this many mean point spacings long whose mean width (twice its area over its
+// length) is at most this fraction of its length is a thin feature whose two sides the jitter
+// made cross (a stem, a tail, a spur one or two noise widths across), not a loop: its crossing is
+// undone by drawing it the other way round (reversing its points) instead of cutting it off. A
+// circle's ratio is 1 / (2 pi) = 0.16, a 4:1 rectangle's 0.08, an 8:1 one's 0.05.
+constexpr double kThinLoopSpacings = 4.0;
+constexpr double kThinLoopWidth = 0.06;
 constexpr int kMinHesitationPoints = 10;
 // A spike's two sides stay within this fraction of the distance from its tip.
 constexpr double kSpikeWidth = 0.3;
@@ -373,7 +380,7 @@ struct Loop {
 // wait for the next round. Returns false when nothing was removed.
 // `*simple` is set when the round found the closed stroke simple (nothing to do).
 bool RemoveLoopsOnce(Work* w, bool closed, double diagonal, const StrokeRepairOptions& options,
-                     RepairedStroke* out, std::optional<bool>* simple) {
+                     bool uncross_thin, RepairedStroke* out, std::optional<bool>* simple) {
   simple->reset();
   const int m = w->size();
   if (m < 4) return false;
@@ -443,17 +450,24 @@ bool RemoveLoopsOnce(Work* w, bool closed, double diagonal, const StrokeRepairOp
     chosen.push_back(&loop);
   }
   if (chosen.empty()) return false;
+  const double spacing = perimeter / m;
+  auto thin = [&](const Loop& loop) {
+    return uncross_thin && loop.inner && loop.span >= kThinLoopSpacings * spacing &&
+           loop.span <= options.loop_span * perimeter &&
+           2.0 * loop.area <= kThinLoopWidth * loop.span * loop.span;
+  };
   auto record = [&](const Loop& loop, int first, int last) {
     StrokeRepair r;
     r.kind = StrokeRepair::Kind::kLoop;
     r.point = loop.x;
     r.size = loop.span;
     r.area = loop.area;
-    r.first = first;
-    r.last = last;
-    r.description = "removed a loop " + Num(loop.span) + " long (" +
-                    Percent(loop.span / perimeter) + " of the stroke) enclosing " + Num(loop.area) +
-                    " at its crossing " + Pt(loop.x);
+    r.first = std::min(first, last);
+    r.last = std::max(first, last);
+    r.description = (thin(loop) ? "uncrossed a thin loop " : "removed a loop ") + Num(loop.span) +
+                    " long (" + Percent(loop.span / perimeter) + " of the stroke) enclosing " +
+                    Num(loop.area) + " at its crossing " + Pt(loop.x) +
+                    (thin(loop) ? " (its points kept, in reverse order)" : "");
     out->repairs.push_back(r);
   };
   Work next;
@@ -475,7 +489,14 @@ bool RemoveLoopsOnce(Work* w, bool closed, double diagonal, const StrokeRepairOp
       }
       const Loop& loop = *hit->second;
       record(loop, w->src[static_cast<size_t>(loop.i + 1)], w->src[static_cast<size_t>(loop.j)]);
-      next.Add(loop.x, w->src[static_cast<size_t>(loop.i)]);
+      if (thin(loop)) {
+        // p[i] -> p[j], p[j-1], ..., p[i+1] -> p[j+1]: the two segments that crossed become the
+        // two that do not (a 2-opt move), and every drawn point stays.
+        for (int q = loop.j; q > loop.i; --q)
+          next.Add(w->p[static_cast<size_t>(q)], w->src[static_cast<size_t>(q)]);
+      } else {
+        next.Add(loop.x, w->src[static_cast<size_t>(loop.i)]);
+      }
       k = loop.j;  // resume after the loop's last point
     }
   }
@@ -488,10 +509,11 @@ bool RemoveLoopsOnce(Work* w, bool closed, double diagonal, const StrokeRepairOp
 // Returns whether the final closed stroke is simple when the last round found out (the check
 // then need not sort its vertices again).
 std::optional<bool> RemoveLoops(Work* w, bool closed, double diagonal,
-                                const StrokeRepairOptions& options, RepairedStroke* out) {
+                                const StrokeRepairOptions& options, RepairedStroke* out,
+                                bool uncross_thin = true) {
   std::optional<bool> simple;
   for (int round = 0; round < kMaxLoopRounds; ++round)
-    if (!RemoveLoopsOnce(w, closed, diagonal, options, out, &simple)) return simple;
+    if (!RemoveLoopsOnce(w, closed, diagonal, options, uncross_thin, out, &simple)) return simple;
   return std::nullopt;
 }
 
@@ -641,7 +663,9 @@ void SmoothStrokeJitter(Work* w, double quantum, double diagonal,
     tiny.loop_span = std::min(options.loop_span, span / length);
     tiny.loop_area = 0;
     RepairedStroke loops;
-    const bool simple = RemoveLoops(&c, true, diagonal, tiny, &loops) == std::optional<bool>(true);
+    // (The smoothed stroke's crossings are cut, not uncrossed: they are the smoothing's own.)
+    const bool simple =
+        RemoveLoops(&c, true, diagonal, tiny, &loops, false) == std::optional<bool>(true);
     return std::make_tuple(std::move(c), simple, loops.repairs.size());
   };
   auto [candidate, simple, loops_cut] =
@@ -794,13 +818,25 @@ RepairedStroke RepairStroke(const StrokeInput& input, const StrokeRepairOptions&
       if (!explicitly_closed) TrimOvershoot(&w, input.max_gap_fraction, options, &out);
       const bool closed =
           out.closed_at_crossing || IsClosed(w, explicitly_closed, input.max_gap_fraction);
-      out.simple = RemoveLoops(&w, closed, diagonal, options, &out);
-      // Spikes next to each other wait for the next pass, as loops do.
-      bool spikes = false;
-      for (int pass = 0; pass < kMaxLoopRounds && RemoveSpikes(&w, closed, diagonal, options, &out);
-           ++pass)
-        spikes = true;
-      if (spikes) out.simple = RemoveLoops(&w, closed, diagonal, options, &out);
+      // Loops, then spikes, then the loops the spikes' removal leaves. Thin loops are uncrossed
+      // rather than cut; should that leave a crossing the cuts would not have, every loop is cut
+      // instead, as before (a stroke is never refused for keeping what was drawn).
+      const Work before_loops = w;
+      const RepairedStroke reported = out;
+      for (const bool uncross_thin : {true, false}) {
+        if (!uncross_thin) {
+          w = before_loops;
+          out = reported;
+        }
+        out.simple = RemoveLoops(&w, closed, diagonal, options, &out, uncross_thin);
+        // Spikes next to each other wait for the next pass, as loops do.
+        bool spikes = false;
+        for (int pass = 0;
+             pass < kMaxLoopRounds && RemoveSpikes(&w, closed, diagonal, options, &out); ++pass)
+          spikes = true;
+        if (spikes) out.simple = RemoveLoops(&w, closed, diagonal, options, &out, uncross_thin);
+        if (!closed || out.simple == true) break;
+      }
       if (options.smooth_jitter && closed && out.simple == true)
         SmoothStrokeJitter(&w, internal::CoordinateQuantum(input.points), diagonal, options, &out);
     }

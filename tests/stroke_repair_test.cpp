@@ -37,15 +37,7 @@ Eigen::Matrix2Xd Outline(const std::string& name) {
   return ReadSketch(kSilhouettes + name + ".csv").points;
 }
 
-std::vector<std::string> AllSilhouettes() {
-  std::vector<std::string> names;
-  std::ifstream in(kSilhouettes + "manifest.csv");
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line))
-    if (!line.empty()) names.push_back(line.substr(0, line.find(',')));
-  return names;
-}
+std::vector<std::string> AllSilhouettes() { return testing::ManifestNames(kSilhouettes); }
 
 int Count(const AdmissibilityReport& r, StrokeRepair::Kind kind) {
   return static_cast<int>(std::count_if(r.repairs.begin(), r.repairs.end(),
@@ -240,6 +232,40 @@ const StrokeRepair* FindKind(const AdmissibilityReport& r, StrokeRepair::Kind ki
   for (const StrokeRepair& x : r.repairs)
     if (x.kind == kind) return &x;
   return nullptr;
+}
+
+TEST(StrokeRepair, AThinStemWhoseSidesCrossIsUncrossedNotCut) {
+  // A stem 40 units long and 1.2 wide on a circle of radius 1 200, its two sides crossing once
+  // near its base (as jitter makes them cross on a stem one or two noise widths across). Cutting
+  // that loop off, as a jitter loop is cut, would take the stem away with it: its points are
+  // drawn the other way round instead, and the stem stays, tip and all.
+  const Eigen::Matrix2Xd circle = testing::Circle(1200.0, 3000);
+  const Eigen::Vector2d tip(1241.0, 0.0);
+  std::vector<Eigen::Vector2d> pts;
+  for (Eigen::Index k = 0; k < circle.cols(); ++k) {
+    if (k == 0) {  // at (1 200, 0), heading +y: out on one side, back on the other, crossed
+      for (const Eigen::Vector2d& q :
+           {Eigen::Vector2d(1200, -0.6), Eigen::Vector2d(1204, -0.6), Eigen::Vector2d(1208, 0.6),
+            Eigen::Vector2d(1240, 0.6), tip, Eigen::Vector2d(1240, -0.6),
+            Eigen::Vector2d(1208, -0.6), Eigen::Vector2d(1204, 0.6), Eigen::Vector2d(1200, 0.6)})
+        pts.push_back(q);
+      continue;
+    }
+    pts.push_back(circle.col(k));
+  }
+  Eigen::Matrix2Xd stroke(2, static_cast<Eigen::Index>(pts.size()));
+  for (size_t k = 0; k < pts.size(); ++k) stroke.col(static_cast<Eigen::Index>(k)) = pts[k];
+  const AdmissibilityReport strict = CheckAdmissibility(stroke, NoRepair());
+  ASSERT_FALSE(strict.admissible);
+  ASSERT_EQ(strict.crossings.size(), 1u);
+  const AdmissibilityReport r = CheckAdmissibility(stroke);
+  ASSERT_TRUE(r.admissible) << Describe(r);
+  ASSERT_EQ(Count(r, StrokeRepair::Kind::kLoop), 1) << Describe(r);
+  const StrokeRepair& loop = *FindKind(r, StrokeRepair::Kind::kLoop);
+  EXPECT_EQ(loop.description.rfind("uncrossed a thin loop", 0), 0u) << loop.description;
+  EXPECT_LT((loop.point - strict.crossings.front().point).norm(), 1e-9);
+  EXPECT_EQ(r.cleaned.cols(), stroke.cols());  // every drawn point kept
+  EXPECT_LT((r.cleaned.colwise() - tip).colwise().norm().minCoeff(), 1e-9);
 }
 
 TEST(StrokeRepair, JitterIsSmoothedAndCornersStaySharp) {

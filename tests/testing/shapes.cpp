@@ -3,12 +3,23 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <fstream>
 #include <random>
 #include <vector>
 
 namespace sddt::testing {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+}
+
+std::vector<std::string> ManifestNames(const std::string& dataset_dir) {
+  std::vector<std::string> names;
+  std::ifstream in(dataset_dir + "/manifest.csv");
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line))
+    if (!line.empty()) names.push_back(line.substr(0, line.find(',')));
+  return names;
 }
 
 Eigen::Matrix2Xd Ellipse(double a, double b, int n, double phase, const Eigen::Vector2d& centre) {

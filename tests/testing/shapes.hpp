@@ -2,9 +2,16 @@
 // Synthetic closed sketches shared by the tests and benchmarks. Every shape is a Matrix2Xd of
 // points (columns) that does NOT repeat its first point at the end: the closing segment joins the
 // last column to the first. Shapes are deterministic (no randomness).
+#include <string>
+#include <vector>
+
 #include <Eigen/Core>
 
 namespace sddt::testing {
+
+// The shape names a dataset folder's manifest.csv lists (its first column, after the header), in
+// order; empty when the file cannot be read.
+std::vector<std::string> ManifestNames(const std::string& dataset_dir);
 
 // Ellipse with semi-axes a (x) and b (y) centred at `centre`, n points counter-clockwise,
 // the first at angle `phase` (radians).

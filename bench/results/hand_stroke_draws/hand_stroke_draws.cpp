@@ -8,7 +8,6 @@
 //   ./hand_stroke_draws DRAWS JITTER[,JITTER...] [SHAPE ...]   (every manifest shape by default)
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -35,13 +34,7 @@ int main(int argc, char** argv) {
   }
   const std::string dir = "datasets/silhouettes/";  // run from the source root
   std::vector<std::string> names(argv + 3, argv + argc);
-  if (names.empty()) {
-    std::ifstream in(dir + "manifest.csv");
-    std::string line;
-    std::getline(in, line);
-    while (std::getline(in, line))
-      if (!line.empty()) names.push_back(line.substr(0, line.find(',')));
-  }
+  if (names.empty()) names = testing::ManifestNames(dir);
   for (const std::string& name : names) {
     const Eigen::Matrix2Xd outline = ReadSketch(dir + name + ".csv").points;
     FitOptions options;

@@ -14,7 +14,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -143,13 +142,7 @@ int main(int argc, char** argv) {
   }
   const std::string dir = "datasets/silhouettes/";  // run from the source root
   std::vector<std::string> names(argv + first, argv + argc);
-  if (names.empty()) {
-    std::ifstream in(dir + "manifest.csv");
-    std::string line;
-    std::getline(in, line);
-    while (std::getline(in, line))
-      if (!line.empty()) names.push_back(line.substr(0, line.find(',')));
-  }
+  if (names.empty()) names = sddt::testing::ManifestNames(dir);
   std::vector<double> worst;
   for (const std::string& name : names) {
     Matrix2Xd outline;

@@ -28,7 +28,10 @@ struct StrokeRepairOptions {
   double closing_fraction = 0.10;
   // A self-intersection closes a negligible loop, which is cut off at the crossing, when the
   // smaller side spans at most loop_span of the stroke's length or encloses at most loop_area
-  // times the squared bounding-box diagonal.
+  // times the squared bounding-box diagonal. A thin one within loop_span (a stem or a tail whose
+  // two sides the jitter made cross: at least 4 point spacings long, its mean width at most 6 %
+  // of its length) is uncrossed instead, its points kept in reverse order, unless that leaves a
+  // crossing that cutting would not.
   double loop_span = 0.01;
   double loop_area = 1e-4;
   // A back-tracking spike: the stroke runs out and back along itself for at most spike_length of
