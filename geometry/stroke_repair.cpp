@@ -25,7 +25,7 @@
 namespace sddt {
 namespace {
 
-// Enough rounds for loops nested in loops; each round removes at least one.
+// Enough rounds for loops nested in loops; each round removes or uncrosses at least one.
 constexpr int kMaxLoopRounds = 64;
 // A loop at least this many mean point spacings long whose mean width (twice its area over its
 // length) is at most this fraction of its length is a thin feature whose two sides the jitter
@@ -34,6 +34,7 @@ constexpr int kMaxLoopRounds = 64;
 // circle's ratio is 1 / (2 pi) = 0.16, a 4:1 rectangle's 0.08, an 8:1 one's 0.05.
 constexpr double kThinLoopSpacings = 4.0;
 constexpr double kThinLoopWidth = 0.06;
+constexpr const char* kUncrossedLoop = "uncrossed a thin loop ";
 constexpr int kMinHesitationPoints = 10;
 // A spike's two sides stay within this fraction of the distance from its tip.
 constexpr double kSpikeWidth = 0.3;
@@ -376,8 +377,8 @@ struct Loop {
   double span, area;
 };
 
-// One round: every crossing's smaller side, removed when negligible; loops that touch each other
-// wait for the next round. Returns false when nothing was removed.
+// One round: every crossing's smaller side, removed (or, thin, uncrossed) when negligible; loops
+// that touch each other wait for the next round. Returns false when nothing was changed.
 // `*simple` is set when the round found the closed stroke simple (nothing to do).
 bool RemoveLoopsOnce(Work* w, bool closed, double diagonal, const StrokeRepairOptions& options,
                      bool uncross_thin, RepairedStroke* out, std::optional<bool>* simple) {
@@ -451,8 +452,10 @@ bool RemoveLoopsOnce(Work* w, bool closed, double diagonal, const StrokeRepairOp
   }
   if (chosen.empty()) return false;
   const double spacing = perimeter / m;
+  // (At least two points between the crossing segments: reversing one point changes nothing.)
   auto thin = [&](const Loop& loop) {
-    return uncross_thin && loop.inner && loop.span >= kThinLoopSpacings * spacing &&
+    return uncross_thin && loop.inner && loop.j - loop.i >= 2 &&
+           loop.span >= kThinLoopSpacings * spacing &&
            loop.span <= options.loop_span * perimeter &&
            2.0 * loop.area <= kThinLoopWidth * loop.span * loop.span;
   };
@@ -462,9 +465,9 @@ bool RemoveLoopsOnce(Work* w, bool closed, double diagonal, const StrokeRepairOp
     r.point = loop.x;
     r.size = loop.span;
     r.area = loop.area;
-    r.first = std::min(first, last);
-    r.last = std::max(first, last);
-    r.description = (thin(loop) ? "uncrossed a thin loop " : "removed a loop ") + Num(loop.span) +
+    r.first = first;
+    r.last = last;
+    r.description = (thin(loop) ? kUncrossedLoop : "removed a loop ") + Num(loop.span) +
                     " long (" + Percent(loop.span / perimeter) + " of the stroke) enclosing " +
                     Num(loop.area) + " at its crossing " + Pt(loop.x) +
                     (thin(loop) ? " (its points kept, in reverse order)" : "");
@@ -488,7 +491,10 @@ bool RemoveLoopsOnce(Work* w, bool closed, double diagonal, const StrokeRepairOp
         continue;
       }
       const Loop& loop = *hit->second;
-      record(loop, w->src[static_cast<size_t>(loop.i + 1)], w->src[static_cast<size_t>(loop.j)]);
+      // The loop's input points, whatever order an earlier uncrossing left their sources in.
+      const auto sources =
+          std::minmax_element(w->src.begin() + loop.i + 1, w->src.begin() + loop.j + 1);
+      record(loop, *sources.first, *sources.second);
       if (thin(loop)) {
         // p[i] -> p[j], p[j-1], ..., p[i+1] -> p[j+1]: the two segments that crossed become the
         // two that do not (a 2-opt move), and every drawn point stays.
@@ -601,6 +607,14 @@ bool RemoveSpikes(Work* w, bool closed, double diagonal, const StrokeRepairOptio
     r.size = height;
     r.first = w->src[static_cast<size_t>(inside.front())];
     r.last = w->src[static_cast<size_t>(inside.back())];
+    if (inside.back() >= inside.front()) {
+      // Not across the closing point: the sources' range, in whatever order an uncrossed loop
+      // left them.
+      for (const int v : inside) {
+        r.first = std::min(r.first, w->src[static_cast<size_t>(v)]);
+        r.last = std::max(r.last, w->src[static_cast<size_t>(v)]);
+      }
+    }
     r.description = "removed a spike " + Num(height) + " long at " + Pt(r.point);
     out->repairs.push_back(r);
     any = true;
@@ -819,8 +833,8 @@ RepairedStroke RepairStroke(const StrokeInput& input, const StrokeRepairOptions&
       const bool closed =
           out.closed_at_crossing || IsClosed(w, explicitly_closed, input.max_gap_fraction);
       // Loops, then spikes, then the loops the spikes' removal leaves. Thin loops are uncrossed
-      // rather than cut; should that leave a crossing the cuts would not have, every loop is cut
-      // instead, as before (a stroke is never refused for keeping what was drawn).
+      // rather than cut; should the stroke still cross itself after some were, it all runs again
+      // with every loop cut, as before (a stroke is never refused for keeping what was drawn).
       const Work before_loops = w;
       const RepairedStroke reported = out;
       for (const bool uncross_thin : {true, false}) {
@@ -835,7 +849,13 @@ RepairedStroke RepairStroke(const StrokeInput& input, const StrokeRepairOptions&
              pass < kMaxLoopRounds && RemoveSpikes(&w, closed, diagonal, options, &out); ++pass)
           spikes = true;
         if (spikes) out.simple = RemoveLoops(&w, closed, diagonal, options, &out, uncross_thin);
-        if (!closed || out.simple == true) break;
+        const bool uncrossed = std::any_of(
+            out.repairs.begin() + static_cast<std::ptrdiff_t>(reported.repairs.size()),
+            out.repairs.end(), [](const StrokeRepair& r) {
+              return r.kind == StrokeRepair::Kind::kLoop &&
+                     r.description.rfind(kUncrossedLoop, 0) == 0;
+            });
+        if (!closed || out.simple == true || !uncrossed) break;
       }
       if (options.smooth_jitter && closed && out.simple == true)
         SmoothStrokeJitter(&w, internal::CoordinateQuantum(input.points), diagonal, options, &out);

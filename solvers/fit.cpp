@@ -483,7 +483,16 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
     const Eigen::VectorXd x0 = problem.InitialVariables(initial.parameters());
     solvers::BackendContext context(o, problem, start, o.max_time_in_seconds, &s.log);
     if (finish_from == nullptr) {
-      a.result = RunBackend(o.solver, context, x0);
+      try {
+        a.result = RunBackend(o.solver, context, x0);
+      } catch (const InputError&) {
+        throw;
+      } catch (const Error& e) {  // e.g. a stage's cycle beyond double precision: no result
+        a.unusable = e.what();
+        a.stopped_by_user = context.StoppedByUser();
+        a.time_up = context.TimeUp();
+        return a;
+      }
     } else {
       // Only the backend's finish, from a result of the same problem.
       const solvers::StageBackend backend = solvers::MakeStageBackend(o.solver);
@@ -524,15 +533,7 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
   };
   // A first attempt that cannot be used (e.g. its network is not invertible in double precision
   // on the cycle) is a failed result, not the end of the fit: the fallbacks below still run.
-  Attempt best;
-  try {
-    best = attempt(sized);
-  } catch (const InputError&) {
-    throw;
-  } catch (const Error& e) {
-    best.options = sized;
-    best.unusable = e.what();
-  }
+  Attempt best = attempt(sized);
   // After a poor verdict: the fallback schedules, each while the best result is still poor and
   // the budget lasts; a candidate is kept only when it is better and ran to its end (a candidate
   // cut by the time limit is not kept, so the result does not depend on the machine's load more
@@ -568,7 +569,7 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
       try {
         candidate = fallback.finish_only ? attempt(fallback.options, &best.result.x)
                                          : attempt(fallback.options);
-      } catch (const Error& e) {  // e.g. a cycle the stages cannot use: not a result
+      } catch (const Error& e) {  // any other failure of a fallback: not a result
         candidate.evaluated = false;
         candidate.unusable = e.what();
       }
@@ -590,8 +591,8 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
       if (candidate.evaluated) {
         note << "H " << std::setprecision(3) << candidate.evaluation.hausdorff_normalised;
         if (candidate.verdict.verdict == FitVerdict::kGood) note << " good";
-      } else {
-        note << "failed";
+      } else {  // "failed (the image of the circle is unusable at phase 1.04)"
+        note << "failed (" << candidate.unusable.substr(0, candidate.unusable.find(':')) << ")";
       }
       if (candidate.time_up || candidate.stopped_by_user) {
         note << " (cut by the time limit, not kept)";

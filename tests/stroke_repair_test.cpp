@@ -581,6 +581,53 @@ TEST(StrokeRepairFit, HandStrokesFitAsWellAsTheCleanOutline) {
   }
 }
 
+// A hand-drawn oak leaf (0.4 px of jitter) whose first attempt ends, on the AVX-512 kernels'
+// arithmetic, at a network that is not invertible in double precision on the cycle.
+Eigen::Matrix2Xd OakLeafWithAnUnusableFirstAttempt() {
+  const Eigen::Matrix2Xd outline = Outline("oak-leaf");
+  HandStrokeParams h;
+  h.points = static_cast<int>(Perimeter(outline));
+  h.start = 0.2;
+  h.seed = 5;
+  h.overshoot = 0.04;
+  h.jitter = 0.4;
+  h.hesitation_at = 0.3;
+  h.spike = 3.0;
+  return HandStroke(outline, h);
+}
+
+TEST(StrokeRepairFit, AnUnusableFirstAttemptGoesOnToTheFallbacks) {
+  // Fit used to throw from that attempt's evaluation before any fallback ran. Now the longer
+  // finish is skipped (nothing to finish) and the next schedule starts; it is stopped as soon as
+  // it does, to keep the test short.
+  if (BestInnKernels() != InnKernels::kAvx512) GTEST_SKIP() << "the case needs the AVX-512 kernels";
+  FitOptions options;
+  options.seed = 0;
+  options.max_time_in_seconds = 600;
+  bool first_ended = false, second_started = false;
+  options.progress = [&](const FitIteration& row) {
+    const bool first_stage = row.stage.rfind("stage 1/", 0) == 0;
+    if (first_ended && first_stage) second_started = true;
+    first_ended |= !first_stage && row.stage.rfind("stage 10/10", 0) == 0;
+    return second_started ? CallbackReturn::kStop : CallbackReturn::kContinue;
+  };
+  FitSummary summary;
+  ASSERT_NO_THROW(Fit(SurfaceSketch::Prepare(OakLeafWithAnUnusableFirstAttempt()), options, &summary));
+  if (summary.message.rfind("no usable result: ", 0) != 0) {
+    GTEST_SKIP() << "this build's first attempt is usable: the case is not reached\n"
+                 << summary.message;
+  }
+  EXPECT_TRUE(second_started);
+  EXPECT_EQ(summary.termination, FitTermination::kFailure);
+  EXPECT_FALSE(summary.IsSolutionUsable());
+  EXPECT_NE(summary.message.find("not invertible in double precision"), std::string::npos)
+      << summary.message;
+  EXPECT_NE(summary.message.find("fallbacks: longer finish skipped (no usable result to finish); "
+                                 "spaced correspondence"),
+            std::string::npos)
+      << summary.message;
+}
+
 class StrokeRepairCli : public testing::CliTest {};
 
 TEST_F(StrokeRepairCli, ValidateRepairsAndNoRepairRefuses) {
@@ -652,24 +699,13 @@ TEST_F(StrokeRepairCli, FitTakesAStrokesFile) {
 }
 
 TEST_F(StrokeRepairCli, AFitWithNoUsableResultFailsCleanly) {
-  // A hand-drawn oak leaf (0.4 px of jitter) whose first attempt ends, on the AVX-512 kernels'
-  // arithmetic, at a network that is not invertible in double precision on the cycle. Fit used to
-  // throw from that attempt's evaluation, before any fallback could run: `sddt fit` printed
-  // "sddt: error: the image of the circle is unusable ..." and wrote no summary. It is a failed
-  // attempt now; without fallbacks, a failed fit with its summary and the reason, and no model.
+  // The oak leaf above, without fallbacks: `sddt fit` used to print "sddt: error: the image of
+  // the circle is unusable ..." and write no summary; it is a failed fit now, with its summary and
+  // the reason, and no model.
   if (!IsSupported(InnKernels::kAvx512)) GTEST_SKIP() << "the case needs the AVX-512 kernels";
-  const Eigen::Matrix2Xd outline = Outline("oak-leaf");
-  HandStrokeParams h;
-  h.points = static_cast<int>(Perimeter(outline));
-  h.start = 0.2;
-  h.seed = 5;
-  h.overshoot = 0.04;
-  h.jitter = 0.4;
-  h.hesitation_at = 0.3;
-  h.spike = 3.0;
   const std::string stroke = Path("oak-hand.csv"), model = Path("model.json"),
                     summary = Path("summary.json");
-  WriteSketchCsv(HandStroke(outline, h), stroke);
+  WriteSketchCsv(OakLeafWithAnUnusableFirstAttempt(), stroke);
   const auto fit = Run("fit '" + stroke + "' -o '" + model + "' --summary '" + summary +
                            "' --no-fallback --threads 1 --max-time 600 -q",
                        "SDDT_INN_KERNELS=avx512");

@@ -30,8 +30,8 @@ struct StrokeRepairOptions {
   // smaller side spans at most loop_span of the stroke's length or encloses at most loop_area
   // times the squared bounding-box diagonal. A thin one within loop_span (a stem or a tail whose
   // two sides the jitter made cross: at least 4 point spacings long, its mean width at most 6 %
-  // of its length) is uncrossed instead, its points kept in reverse order, unless that leaves a
-  // crossing that cutting would not.
+  // of its length) is uncrossed instead, its points kept in reverse order; should the stroke still
+  // cross itself after that, every loop is cut.
   double loop_span = 0.01;
   double loop_area = 1e-4;
   // A back-tracking spike: the stroke runs out and back along itself for at most spike_length of
