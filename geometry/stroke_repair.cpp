@@ -34,7 +34,6 @@ constexpr int kMaxLoopRounds = 64;
 // circle's ratio is 1 / (2 pi) = 0.16, a 4:1 rectangle's 0.08, an 8:1 one's 0.05.
 constexpr double kThinLoopSpacings = 4.0;
 constexpr double kThinLoopWidth = 0.06;
-constexpr const char* kUncrossedLoop = "uncrossed a thin loop ";
 constexpr int kMinHesitationPoints = 10;
 // A spike's two sides stay within this fraction of the distance from its tip.
 constexpr double kSpikeWidth = 0.3;
@@ -379,9 +378,10 @@ struct Loop {
 
 // One round: every crossing's smaller side, removed (or, thin, uncrossed) when negligible; loops
 // that touch each other wait for the next round. Returns false when nothing was changed.
-// `*simple` is set when the round found the closed stroke simple (nothing to do).
+// `*simple` is set when the round found the closed stroke simple (nothing to do). With
+// `uncrossed`, thin loops are uncrossed and counted there; without, every loop is cut.
 bool RemoveLoopsOnce(Work* w, bool closed, double diagonal, const StrokeRepairOptions& options,
-                     bool uncross_thin, RepairedStroke* out, std::optional<bool>* simple) {
+                     int* uncrossed, RepairedStroke* out, std::optional<bool>* simple) {
   simple->reset();
   const int m = w->size();
   if (m < 4) return false;
@@ -454,12 +454,12 @@ bool RemoveLoopsOnce(Work* w, bool closed, double diagonal, const StrokeRepairOp
   const double spacing = perimeter / m;
   // (At least two points between the crossing segments: reversing one point changes nothing.)
   auto thin = [&](const Loop& loop) {
-    return uncross_thin && loop.inner && loop.j - loop.i >= 2 &&
+    return uncrossed != nullptr && loop.inner && loop.j - loop.i >= 2 &&
            loop.span >= kThinLoopSpacings * spacing &&
            loop.span <= options.loop_span * perimeter &&
            2.0 * loop.area <= kThinLoopWidth * loop.span * loop.span;
   };
-  auto record = [&](const Loop& loop, int first, int last) {
+  auto record = [&](const Loop& loop, int first, int last, bool uncross) {
     StrokeRepair r;
     r.kind = StrokeRepair::Kind::kLoop;
     r.point = loop.x;
@@ -467,17 +467,17 @@ bool RemoveLoopsOnce(Work* w, bool closed, double diagonal, const StrokeRepairOp
     r.area = loop.area;
     r.first = first;
     r.last = last;
-    r.description = (thin(loop) ? kUncrossedLoop : "removed a loop ") + Num(loop.span) +
+    r.description = (uncross ? "uncrossed a thin loop " : "removed a loop ") + Num(loop.span) +
                     " long (" + Percent(loop.span / perimeter) + " of the stroke) enclosing " +
                     Num(loop.area) + " at its crossing " + Pt(loop.x) +
-                    (thin(loop) ? " (its points kept, in reverse order)" : "");
+                    (uncross ? " (its points kept, in reverse order)" : "");
     out->repairs.push_back(r);
   };
   Work next;
   if (!chosen.front()->inner) {
     const Loop& loop = *chosen.front();
     record(loop, w->src[static_cast<size_t>((loop.j + 1) % m)],
-           w->src[static_cast<size_t>(loop.i)]);
+           w->src[static_cast<size_t>(loop.i)], false);
     next.Add(loop.x, w->src[static_cast<size_t>(loop.i)]);
     for (int k = loop.i + 1; k <= loop.j; ++k)
       next.Add(w->p[static_cast<size_t>(k)], w->src[static_cast<size_t>(k)]);
@@ -494,12 +494,14 @@ bool RemoveLoopsOnce(Work* w, bool closed, double diagonal, const StrokeRepairOp
       // The loop's input points, whatever order an earlier uncrossing left their sources in.
       const auto sources =
           std::minmax_element(w->src.begin() + loop.i + 1, w->src.begin() + loop.j + 1);
-      record(loop, *sources.first, *sources.second);
-      if (thin(loop)) {
+      const bool uncross = thin(loop);
+      record(loop, *sources.first, *sources.second, uncross);
+      if (uncross) {
         // p[i] -> p[j], p[j-1], ..., p[i+1] -> p[j+1]: the two segments that crossed become the
         // two that do not (a 2-opt move), and every drawn point stays.
         for (int q = loop.j; q > loop.i; --q)
           next.Add(w->p[static_cast<size_t>(q)], w->src[static_cast<size_t>(q)]);
+        ++*uncrossed;
       } else {
         next.Add(loop.x, w->src[static_cast<size_t>(loop.i)]);
       }
@@ -514,12 +516,13 @@ bool RemoveLoopsOnce(Work* w, bool closed, double diagonal, const StrokeRepairOp
 
 // Returns whether the final closed stroke is simple when the last round found out (the check
 // then need not sort its vertices again).
+// With `uncrossed`, thin loops are uncrossed and counted there (RemoveLoopsOnce).
 std::optional<bool> RemoveLoops(Work* w, bool closed, double diagonal,
                                 const StrokeRepairOptions& options, RepairedStroke* out,
-                                bool uncross_thin = true) {
+                                int* uncrossed) {
   std::optional<bool> simple;
   for (int round = 0; round < kMaxLoopRounds; ++round)
-    if (!RemoveLoopsOnce(w, closed, diagonal, options, uncross_thin, out, &simple)) return simple;
+    if (!RemoveLoopsOnce(w, closed, diagonal, options, uncrossed, out, &simple)) return simple;
   return std::nullopt;
 }
 
@@ -679,7 +682,7 @@ void SmoothStrokeJitter(Work* w, double quantum, double diagonal,
     RepairedStroke loops;
     // (The smoothed stroke's crossings are cut, not uncrossed: they are the smoothing's own.)
     const bool simple =
-        RemoveLoops(&c, true, diagonal, tiny, &loops, false) == std::optional<bool>(true);
+        RemoveLoops(&c, true, diagonal, tiny, &loops, nullptr) == std::optional<bool>(true);
     return std::make_tuple(std::move(c), simple, loops.repairs.size());
   };
   auto [candidate, simple, loops_cut] =
@@ -837,25 +840,21 @@ RepairedStroke RepairStroke(const StrokeInput& input, const StrokeRepairOptions&
       // with every loop cut, as before (a stroke is never refused for keeping what was drawn).
       const Work before_loops = w;
       const RepairedStroke reported = out;
+      int uncrossed = 0;
       for (const bool uncross_thin : {true, false}) {
         if (!uncross_thin) {
           w = before_loops;
           out = reported;
         }
-        out.simple = RemoveLoops(&w, closed, diagonal, options, &out, uncross_thin);
+        int* count = uncross_thin ? &uncrossed : nullptr;
+        out.simple = RemoveLoops(&w, closed, diagonal, options, &out, count);
         // Spikes next to each other wait for the next pass, as loops do.
         bool spikes = false;
         for (int pass = 0;
              pass < kMaxLoopRounds && RemoveSpikes(&w, closed, diagonal, options, &out); ++pass)
           spikes = true;
-        if (spikes) out.simple = RemoveLoops(&w, closed, diagonal, options, &out, uncross_thin);
-        const bool uncrossed = std::any_of(
-            out.repairs.begin() + static_cast<std::ptrdiff_t>(reported.repairs.size()),
-            out.repairs.end(), [](const StrokeRepair& r) {
-              return r.kind == StrokeRepair::Kind::kLoop &&
-                     r.description.rfind(kUncrossedLoop, 0) == 0;
-            });
-        if (!closed || out.simple == true || !uncrossed) break;
+        if (spikes) out.simple = RemoveLoops(&w, closed, diagonal, options, &out, count);
+        if (!closed || out.simple == true || uncrossed == 0) break;
       }
       if (options.smooth_jitter && closed && out.simple == true)
         SmoothStrokeJitter(&w, internal::CoordinateQuantum(input.points), diagonal, options, &out);

@@ -541,6 +541,9 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
   // budget covers one attempt: no fallback. Only the default pipeline has one (the other solvers
   // are the comparisons, run as they are).
   std::string tried;  // what the fallbacks gave, for the message
+  auto note_tried = [&tried](const std::string& what) {
+    tried += (tried.empty() ? "" : "; ") + what;
+  };
   if (options.fallback && options.solver == Solver::kDefault && options.max_iterations == 0) {
     double previous_seconds = 0.0;  // wall time of the schedule before
     const bool first_usable = best.evaluated;
@@ -548,7 +551,7 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
       if (best.evaluated && best.verdict.verdict == FitVerdict::kGood) break;
       if (best.stopped_by_user || best.time_up) break;
       if (fallback.finish_only && !best.evaluated) {  // nothing usable to finish from
-        tried += (tried.empty() ? "" : "; ") + fallback.name + " skipped (no usable result to finish)";
+        note_tried(fallback.name + " skipped (no usable result to finish)");
         continue;
       }
       const auto schedule_start = solvers::BackendContext::Clock::now();
@@ -560,7 +563,7 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
         std::ostringstream note;
         note << fallback.name << " skipped (about " << std::lround(needed) << " s needed, "
              << std::lround(std::max(0.0, left)) << " s of the time budget left)";
-        tried += (tried.empty() ? "" : "; ") + note.str();
+        note_tried(note.str());
         previous_seconds = needed;  // what it would have taken: the next estimate builds on it
         continue;
       }
@@ -602,7 +605,7 @@ Model Fit(const SurfaceSketch& sketch, const FitOptions& options, FitSummary* su
         note << " (kept)";
         best = std::move(candidate);
       }
-      tried += (tried.empty() ? "" : "; ") + note.str();
+      note_tried(note.str());
       previous_seconds =
           std::chrono::duration<double>(solvers::BackendContext::Clock::now() - schedule_start)
               .count();

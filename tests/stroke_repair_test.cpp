@@ -28,6 +28,7 @@ namespace sddt {
 namespace {
 
 using testing::HandStroke;
+using testing::FitStudyHandStroke;
 using testing::HandStrokeParams;
 
 const std::string kSilhouettes = std::string(SDDT_SOURCE_DIR) + "/datasets/silhouettes/";
@@ -553,15 +554,7 @@ TEST(StrokeRepairFit, HandStrokesFitAsWellAsTheCleanOutline) {
        {Case{"star", 0.4}, Case{"star", 0.8}, Case{"star", 1.0}, Case{"whale", 0.4}}) {
     const std::string name = c.name;
     const Eigen::Matrix2Xd outline = Outline(name);
-    HandStrokeParams h;
-    h.points = static_cast<int>(Perimeter(outline));
-    h.start = 0.2;
-    h.seed = 5;
-    h.overshoot = 0.04;
-    h.jitter = c.jitter;
-    h.hesitation_at = 0.3;
-    h.spike = 3.0;
-    const Eigen::Matrix2Xd stroke = HandStroke(outline, h);
+    const Eigen::Matrix2Xd stroke = HandStroke(outline, FitStudyHandStroke(outline, c.jitter, 5));
     FitOptions options;
     options.seed = 0;
     if (!clean_h.count(name)) {  // the clean outline's own fit, once per shape
@@ -585,15 +578,7 @@ TEST(StrokeRepairFit, HandStrokesFitAsWellAsTheCleanOutline) {
 // arithmetic, at a network that is not invertible in double precision on the cycle.
 Eigen::Matrix2Xd OakLeafWithAnUnusableFirstAttempt() {
   const Eigen::Matrix2Xd outline = Outline("oak-leaf");
-  HandStrokeParams h;
-  h.points = static_cast<int>(Perimeter(outline));
-  h.start = 0.2;
-  h.seed = 5;
-  h.overshoot = 0.04;
-  h.jitter = 0.4;
-  h.hesitation_at = 0.3;
-  h.spike = 3.0;
-  return HandStroke(outline, h);
+  return HandStroke(outline, FitStudyHandStroke(outline, 0.4, 5));
 }
 
 TEST(StrokeRepairFit, AnUnusableFirstAttemptGoesOnToTheFallbacks) {
@@ -612,7 +597,8 @@ TEST(StrokeRepairFit, AnUnusableFirstAttemptGoesOnToTheFallbacks) {
     return second_started ? CallbackReturn::kStop : CallbackReturn::kContinue;
   };
   FitSummary summary;
-  ASSERT_NO_THROW(Fit(SurfaceSketch::Prepare(OakLeafWithAnUnusableFirstAttempt()), options, &summary));
+  const SurfaceSketch sketch = SurfaceSketch::Prepare(OakLeafWithAnUnusableFirstAttempt());
+  ASSERT_NO_THROW(Fit(sketch, options, &summary));
   if (summary.message.rfind("no usable result: ", 0) != 0) {
     GTEST_SKIP() << "this build's first attempt is usable: the case is not reached\n"
                  << summary.message;

@@ -7,6 +7,8 @@
 #include <random>
 #include <vector>
 
+#include "sddt/sketch.hpp"
+
 namespace sddt::testing {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -192,6 +194,18 @@ Eigen::Matrix2Xd Comb(int teeth, double tooth_width, double tooth_length, double
     }
   }
   return Subdivided(corners, spacing);
+}
+
+HandStrokeParams FitStudyHandStroke(const Eigen::Matrix2Xd& outline, double jitter, unsigned seed) {
+  HandStrokeParams h;
+  h.points = static_cast<int>(Perimeter(outline));
+  h.start = 0.2;
+  h.seed = seed;
+  h.overshoot = 0.04;
+  h.jitter = jitter;
+  h.hesitation_at = 0.3;
+  h.spike = 3.0;
+  return h;
 }
 
 Eigen::Matrix2Xd HandStroke(const Eigen::Matrix2Xd& outline, const HandStrokeParams& params,

@@ -86,5 +86,9 @@ struct HandStrokeParams {
 // `spike_tip`, when given, receives the spike's tip (unchanged without a spike).
 Eigen::Matrix2Xd HandStroke(const Eigen::Matrix2Xd& outline, const HandStrokeParams& params,
                             Eigen::Vector2d* spike_tip = nullptr);
+// The hand strokes the fit is judged on (StrokeRepairFit, bench/results/hand_stroke*): a sample
+// every pixel of the outline's perimeter, from a fifth of the way round, 4 % overshoot, a
+// hesitation at 30 % and a 3 px spike, with `jitter` px of jitter drawn from `seed`.
+HandStrokeParams FitStudyHandStroke(const Eigen::Matrix2Xd& outline, double jitter, unsigned seed);
 
 }  // namespace sddt::testing

@@ -4,32 +4,13 @@ the bar (within 10 % or 0.002 of the diagonal of the clean outline's own fit) wi
 their draws, with draw 5 alone and with every draw; how many fits are called good; the spread of
 H / bar over all fits; and the shapes whose median crosses the bar or whose verdict changes.
   compare.py OLD_RAW[,OLD_RAW_2] NEW_RAW[,NEW_RAW_2]"""
-import re
 import statistics
 import sys
 
-
-def load(paths):
-    shapes = {}
-    for path in paths.split(","):
-        for line in open(path):
-            line = line.strip()
-            m = re.match(r"(\S+) clean ([\d.]+) limit ([\d.]+)$", line)
-            if m:
-                shapes[m.group(1)] = {"limit": float(m.group(3)), "fits": {}}
-                continue
-            m = re.match(r"(\S+) jitter ([\d.]+) draw (\d+) ([\d.]+) (\w+)$", line)
-            if m:
-                key = (float(m.group(2)), int(m.group(3)))
-                shapes[m.group(1)]["fits"][key] = (float(m.group(4)), m.group(5))
-            elif " refused: " in line:
-                name, rest = line.split(" jitter ", 1)
-                key = (float(rest.split()[0]), int(rest.split(" draw ")[1].split()[0]))
-                shapes[name]["fits"][key] = (float("inf"), "refused")
-    return shapes
+from summarise import load_runs  # this folder's (the script's directory is on the path)
 
 
-old, new = load(sys.argv[1]), load(sys.argv[2])
+old, new = load_runs(sys.argv[1].split(",")), load_runs(sys.argv[2].split(","))
 draws = sorted({d for s in old.values() for (_, d) in s["fits"]})
 jitters = sorted({j for s in old.values() for (j, _) in s["fits"]})
 names = [n for n in old if n in new and len(old[n]["fits"]) == len(new[n]["fits"]) == len(draws) * len(jitters)]

@@ -46,14 +46,9 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     for (const double jitter : jitters) {
       for (int draw = 0; draw < draws; ++draw) {
-        testing::HandStrokeParams h;
-        h.points = static_cast<int>(Perimeter(outline));
-        h.start = 0.2;
-        h.seed = 5 + draw;  // draw 0 is the earlier study's (seed 5)
-        h.overshoot = 0.04;
-        h.jitter = jitter;
-        h.hesitation_at = 0.3;
-        h.spike = 3.0;
+        // Draw 0 is the earlier study's (seed 5).
+        const testing::HandStrokeParams h =
+            testing::FitStudyHandStroke(outline, jitter, static_cast<unsigned>(5 + draw));
         const Eigen::Matrix2Xd stroke = testing::HandStroke(outline, h);
         FitSummary summary;
         try {
