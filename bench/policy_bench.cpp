@@ -1,10 +1,13 @@
 // Kernels of the learned policy for two or three architecture sizes: one f(x) query (the 1 kHz
-// control loop; target <= 2 us for the fit's default architecture), a batch of 1e5 queries (and
+// control loop; target <= 2 us for the fit's default architecture), on random models and on the
+// paper shapes' fits, a batch of 1e5 queries (and
 // the same through per-point Jacobians, as before the tangent kernel), F and
 // F^-1 batches, one fit evaluation (taped forward and reverse pass of 1 000 points), the reverse
 // pass alone, and the per-point parameter Jacobian for 400 points. The INN benchmarks take a
 // second argument: 0 the reference implementation, 1 the fast kernels, measured in the same run.
 //   build-*/bench/policy_bench --benchmark_counters_tabular=true
+#include <exception>
+#include <map>
 #include <random>
 #include <string>
 
@@ -13,6 +16,8 @@
 #include "sddt/fit.hpp"
 #include "sddt/model.hpp"
 #include "sddt/policy.hpp"
+#include "sddt/rollout.hpp"
+#include "sddt/sketch.hpp"
 
 namespace {
 
@@ -81,6 +86,59 @@ void BM_PolicyVelocitySingle(benchmark::State& state) {
   Label(state, policy.model().architecture);
 }
 BENCHMARK(BM_PolicyVelocitySingle)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
+
+// The paper's eight shapes, fitted by the default pipeline (seed 0) once per shape and process.
+const char* const kPaperShapes[] = {"star", "pentagon", "arrow", "knight",
+                                    "flower", "whale", "dog", "eagle"};
+const sddt::Policy& FittedPolicy(int index) {
+  static std::map<int, sddt::Policy> policies;
+  auto found = policies.find(index);
+  if (found == policies.end()) {
+    const std::string path =
+        std::string(SDDT_SOURCE_DIR) + "/datasets/silhouettes/" + kPaperShapes[index] + ".csv";
+    sddt::FitOptions options;
+    options.seed = 0;
+    sddt::FitSummary summary;
+    const sddt::Model model =
+        sddt::Fit(sddt::SurfaceSketch::Prepare(sddt::ReadSketch(path).points), options, &summary);
+    found = policies.emplace(index, sddt::Policy(model)).first;
+  }
+  return found->second;
+}
+
+// One query on a fitted model at the states a control loop asks about, in their order: 1 024
+// samples of the exact rollout (40 time units) from a start 2 sketch radii off the centre, above
+// the surface, through the approach onto the cycle and along it. (A random model at random points,
+// as above, has smaller subnet outputs than a fit's.)
+void BM_PolicyVelocityFitted(benchmark::State& state) {
+  const sddt::Policy* fitted = nullptr;
+  Eigen::Matrix3Xd points;
+  try {  // a fit or a rollout that fails skips this row, not the whole run
+    fitted = &FittedPolicy(static_cast<int>(state.range(0)));
+    const sddt::Normalisation& norm = fitted->model().normalisation;
+    Eigen::Matrix3Xd start(3, 1);
+    start << norm.centre.x() + 1.6 * norm.scale, 0.8 * norm.scale,
+        norm.centre.y() + 0.8 * norm.scale;
+    sddt::RolloutOptions options;
+    options.duration = 40.0;
+    options.dt = 40.0 / 1023;
+    options.method = sddt::RolloutOptions::Method::kExact;
+    points = sddt::Rollout(*fitted, start, options).front().x;
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  const sddt::Policy& policy = *fitted;
+  sddt::PolicyWorkspace ws = policy.MakeWorkspace();
+  Eigen::Index k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(policy.Velocity(points.col(k), ws));
+    k = (k + 1) % points.cols();
+  }
+  state.SetLabel(std::string(kPaperShapes[state.range(0)]) + ", " +
+                 policy.model().architecture.Describe());
+}
+BENCHMARK(BM_PolicyVelocityFitted)->DenseRange(0, 7)->Unit(benchmark::kMicrosecond);
 
 void BM_PolicyVelocityBatch(benchmark::State& state) {
   const sddt::Policy policy(RandomModel(static_cast<int>(state.range(0))));

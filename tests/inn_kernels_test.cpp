@@ -221,6 +221,63 @@ TEST(InnKernels, SinglePointPathsAgreeWithTheReference) {
   EXPECT_GT(checked, 0);
 }
 
+// Subnets whose hidden layers are zero compute s = c tanh(b_s / c) and t = b_t from their output
+// biases alone (the last two parameters of each subnet), so F is affine and the single-point
+// paths differ from the reference (std::tanh, std::exp) only by the kernels' tanh and exp of one
+// value: within 4e-15 here (measured: 1.4e-15, and 1.1e-15 before the kernels' own tanh of one
+// value), where the test above allows 1e-12. The biases put b_s / c on both sides of 1 in
+// magnitude, where that tanh turns from a polynomial to exp.
+TEST(InnKernels, SinglePointPathsAreExactToRoundingOnAffineNetworks) {
+  InnArchitecture arch = Arch(4, 16, 1, 6, Activation::kTanh);
+  arch.clamp = 0.5;  // |s| < 0.5: F well conditioned, so that rounding stays near 1e-16
+  const std::int64_t per_subnet = arch.NumSubnetParameters();
+  const std::vector<double> ratios = {-3.1,  -1.0, -0.99999999, -0.41,     1e-9, 0.27,
+                                      0.999, 1.0,  1.0000001,   1.9999999, 7.5};
+  const Eigen::Matrix2Xd x = RandomPoints(40, 1.8, 23);
+  for (std::size_t shift = 0; shift < ratios.size(); ++shift) {
+    CouplingInn reference(arch, 3);
+    Eigen::VectorXd p = Eigen::VectorXd::Zero(reference.num_parameters());
+    for (int q = 0; q < 2 * arch.blocks; ++q) {
+      p[(q + 1) * per_subnet - 2] = arch.clamp * ratios[(q + shift) % ratios.size()];
+      p[(q + 1) * per_subnet - 1] = 0.3 * (q % 3) - 0.2;
+    }
+    reference.set_parameters(p);
+    reference.set_kernels(InnKernels::kReference);
+    InnWorkspace ws_ref = reference.MakeWorkspace();
+    // Affine: the same Jacobian everywhere (else the layout above is not the one assumed).
+    Eigen::Vector2d y0, y1;
+    Eigen::Matrix2d J0, J1;
+    reference.InverseWithJacobian(x.col(0), &y0, &J0, ws_ref);
+    reference.InverseWithJacobian(x.col(1), &y1, &J1, ws_ref);
+    ASSERT_LT(Difference(J0, J1), 1e-14) << shift;
+    for (InnKernels kernels : SupportedKernels()) {
+      SCOPED_TRACE(ToString(kernels) + std::string(", shift ") + std::to_string(shift));
+      CouplingInn fast = reference;
+      fast.set_kernels(kernels);
+      InnWorkspace ws = fast.MakeWorkspace();
+      for (int k = 0; k < x.cols(); ++k) {
+        Eigen::Vector2d y_ref, y;
+        Eigen::Matrix2d J_ref, J, N_ref, N;
+        Hessians2 H_ref, H;
+        reference.InverseWithJacobian(x.col(k), &y_ref, &J_ref, ws_ref, &H_ref, &N_ref);
+        fast.InverseWithJacobian(x.col(k), &y, &J, ws, &H, &N);
+        EXPECT_LT(Difference(y, y_ref), 4e-15) << k;
+        EXPECT_LT(Difference(J, J_ref), 4e-15) << k;
+        EXPECT_LT(Difference(N, N_ref), 4e-15) << k;
+        for (int m = 0; m < 2; ++m) {  // affine: no curvature at all
+          EXPECT_EQ(H_ref[m], Eigen::Matrix2d::Zero()) << k;
+          EXPECT_EQ(H[m], Eigen::Matrix2d::Zero()) << k;
+        }
+        Eigen::Matrix2d JF_ref, JF;
+        const Eigen::Vector2d f_ref = reference.ForwardPoint(y_ref, &JF_ref, ws_ref);
+        const Eigen::Vector2d f = fast.ForwardPoint(y_ref, &JF, ws);
+        EXPECT_LT(Difference(f, f_ref), 4e-15) << k;
+        EXPECT_LT(Difference(JF, JF_ref), 4e-15) << k;
+      }
+    }
+  }
+}
+
 TEST(InnKernels, RepeatableAndTapesReusable) {
   const InnArchitecture arch = Arch(8, 16, 1, 6, Activation::kTanh);
   CouplingInn inn(arch, 1);

@@ -957,11 +957,12 @@ namespace {
 // The kernels' subnet at one value as a SubnetValue (a template: the type is CouplingInn's own):
 // the same formulas as the reference vectorised over the hidden units, 2.1 to 2.7 times faster
 // (bench/results/single_query/), with s, t and their first derivatives the same bits whether or
-// not the second derivatives are asked for. The single-point paths resolve table and net once.
+// not the second derivatives are asked for. ForwardPoint resolves table and net once per point
+// (InverseWithJacobian runs the kernels' whole inverse instead).
 template <typename Value>
 Value KernelSubnetPoint(const inn_kernels::Table& table, const inn_kernels::Net& net, int q,
                         double u, bool second, InnWorkspace& ws) noexcept {
-  double out[7];
+  double out[8];
   table.point_subnet(net, q, u, second, out, ws.kernel_scratch.data());
   return Value{out[0], out[1], out[2], out[3], out[4], out[5], out[6]};
 }
@@ -970,8 +971,8 @@ Value KernelSubnetPoint(const inn_kernels::Table& table, const inn_kernels::Net&
 
 CouplingInn::SubnetValue CouplingInn::SubnetPoint(int q, double u, bool second,
                                                   InnWorkspace& ws) const noexcept {
-  // The reference's; with the kernels, ForwardPoint and InverseWithJacobian call
-  // KernelSubnetPoint instead.
+  // The reference's; with the kernels, ForwardPoint calls KernelSubnetPoint instead and
+  // InverseWithJacobian the kernels' whole inverse.
   return second ? SubnetPointOfOrder<3>(q, u, ws) : SubnetPointOfOrder<2>(q, u, ws);
 }
 
@@ -1045,6 +1046,22 @@ Eigen::Vector2d CouplingInn::ForwardPoint(const Eigen::Vector2d& y, Eigen::Matri
 void CouplingInn::InverseWithJacobian(const Eigen::Vector2d& x, Eigen::Vector2d* y,
                                       Eigen::Matrix2d* J_x_y, InnWorkspace& ws, Hessians2* H_x_yy,
                                       Eigen::Matrix2d* J_y_x) const noexcept {
+  // The kernels run the whole inverse, every subnet inlined into one loop (with a call per
+  // coupling the policy query took 1.93 us instead of 1.72), with the same recursions as below.
+  if (const inn_kernels::Table* table = ActiveTable(architecture_, kernels_)) {
+    const inn_kernels::Net net = KernelNet();
+    double M[4], H[8], N[4];
+    table->point_inverse(net, x.data(), y->data(), M, H_x_yy ? H : nullptr, J_y_x ? N : nullptr,
+                         ws.kernel_scratch.data());
+    if (J_x_y) *J_x_y = Eigen::Map<const Eigen::Matrix2d>(M);
+    if (H_x_yy) {
+      (*H_x_yy)[0] = Eigen::Map<const Eigen::Matrix2d>(H);
+      (*H_x_yy)[1] = Eigen::Map<const Eigen::Matrix2d>(H + 4);
+    }
+    if (J_y_x) *J_y_x = Eigen::Map<const Eigen::Matrix2d>(N);
+    return;
+  }
+  // The reference.
   const InnArchitecture& a = architecture_;
   const bool second = H_x_yy != nullptr;
   Eigen::Vector2d v = x;
@@ -1053,10 +1070,6 @@ void CouplingInn::InverseWithJacobian(const Eigen::Vector2d& x, Eigen::Vector2d*
   // N = dv/dx: N <- A^-1 N, exact step by step.
   Eigen::Matrix2d M = Eigen::Matrix2d::Identity(), N = Eigen::Matrix2d::Identity();
   Hessians2 H = {Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
-  // The kernels and their view of the network once per point, not per coupling (9 % of a query);
-  // no table: the reference.
-  const inn_kernels::Table* table = ActiveTable(architecture_, kernels_);
-  const inn_kernels::Net net = table ? KernelNet() : inn_kernels::Net{};
   for (int b = a.blocks - 1; b >= 0; --b) {
     const Eigen::Matrix2d& R = rotations_[b];
     v = R.transpose() * v;
@@ -1069,8 +1082,7 @@ void CouplingInn::InverseWithJacobian(const Eigen::Vector2d& x, Eigen::Vector2d*
     for (int c = 1; c >= 0; --c) {
       const int q = 2 * b + c;
       const int i = c, j = 1 - c;
-      const SubnetValue sv = table ? KernelSubnetPoint<SubnetValue>(*table, net, q, v[j], second, ws)
-                                   : SubnetPoint(q, v[j], second, ws);
+      const SubnetValue sv = SubnetPoint(q, v[j], second, ws);
       v[i] = (v[i] - sv.t) / sv.exp_s;
       const double a_ij = v[i] * sv.exp_s * sv.ds + sv.dt;
       if (second) {

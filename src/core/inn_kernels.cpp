@@ -2,7 +2,8 @@
 // namespace (baseline, avx2, avx512) and SDDT_VECTOR_BYTES the SIMD register width (16, 32, 64).
 // GCC vector extensions keep one source for every width. Everything here has internal linkage and
 // no Eigen or standard-library inline function is used (see inn_kernels.hpp), and exp, tanh, sin
-// and cos are our own branch-free polynomials, so every lane runs the same instructions.
+// and cos are our own polynomials, branch-free in their vector forms, so every lane runs the same
+// instructions (the single-point paths' tanh of one value, TanhOne, branches on |z| < 1).
 //
 // Per coupling and tile of points the reference (inn.cpp) and this agree to rounding: the same
 // formulas (tanh through exp, the angle-addition recurrence for the harmonics) in another order.
@@ -37,9 +38,10 @@ constexpr double kInputSaturation = 3.0;  // as in inn.cpp: w = 3 tanh(u / 3)
 constexpr double kShifter = 6755399441055744.0;      // 1.5 * 2^52: x + kShifter rounds x
 constexpr long long kShifterBits = 0x4338000000000000LL;  // its bit pattern
 
-inline vd Splat(double c) { return vd{} + c; }
 inline vd Load(const double* p) { return *reinterpret_cast<const vd_unaligned*>(p); }
 inline void Store(double* p, vd x) { *reinterpret_cast<vd_unaligned*>(p) = x; }
+// Splat: c in every lane, one broadcast (vd{} + c would add +0.0 first, an addition the
+// compiler must keep for c = -0.0, in every chain that broadcasts a loaded value).
 // minpd / maxpd: one instruction where a ternary takes a compare and a blend. Both return the
 // second operand when either is NaN, so Min(c, x) and Max(c, x) keep a NaN x. (The zero-masking
 // AVX-512 forms with a full mask are the plain instruction; GCC 12's unmasked ones warn.)
@@ -47,6 +49,7 @@ inline void Store(double* p, vd x) { *reinterpret_cast<vd_unaligned*>(p) = x; }
 #if SDDT_VECTOR_BYTES == 64
 typedef __m512d vd_native;
 inline vd_native Native(vd x) { return reinterpret_cast<vd_native>(x); }
+inline vd Splat(double c) { return reinterpret_cast<vd>(_mm512_set1_pd(c)); }
 inline vd Min(vd a, vd b) {
   return reinterpret_cast<vd>(_mm512_maskz_min_pd(0xFF, Native(a), Native(b)));
 }
@@ -59,6 +62,7 @@ inline vd MulAdd(vd a, vd b, vd c) {
 #elif SDDT_VECTOR_BYTES == 32
 typedef __m256d vd_native;
 inline vd_native Native(vd x) { return reinterpret_cast<vd_native>(x); }
+inline vd Splat(double c) { return reinterpret_cast<vd>(_mm256_set1_pd(c)); }
 inline vd Min(vd a, vd b) { return reinterpret_cast<vd>(_mm256_min_pd(Native(a), Native(b))); }
 inline vd Max(vd a, vd b) { return reinterpret_cast<vd>(_mm256_max_pd(Native(a), Native(b))); }
 inline vd MulAdd(vd a, vd b, vd c) {
@@ -67,10 +71,23 @@ inline vd MulAdd(vd a, vd b, vd c) {
 #else
 typedef __m128d vd_native;
 inline vd_native Native(vd x) { return reinterpret_cast<vd_native>(x); }
+inline vd Splat(double c) { return reinterpret_cast<vd>(_mm_set1_pd(c)); }
 inline vd Min(vd a, vd b) { return reinterpret_cast<vd>(_mm_min_pd(Native(a), Native(b))); }
 inline vd Max(vd a, vd b) { return reinterpret_cast<vd>(_mm_max_pd(Native(a), Native(b))); }
 inline vd MulAdd(vd a, vd b, vd c) { return a * b + c; }  // no FMA in the baseline set
 #endif
+// The scalar forms, for the single-point paths' one-value functions (the input's and the clamp's
+// tanh, exp(s)): scalar instructions where a whole vector would hold one useful lane, and on CPUs
+// that split 512-bit operations in two would occupy both halves for it. The same formulas as the
+// vector forms, lane for lane. (minsd and maxsd: the same NaN rule as above.)
+inline double Min(double a, double b) { return a < b ? a : b; }
+inline double Max(double a, double b) { return a > b ? a : b; }
+// The bits of a value (or of each lane) as integers and back: unsigned for one value, so that the
+// exponent arithmetic below wraps instead of overflowing.
+inline vl Bits(vd x) { return reinterpret_cast<vl>(x); }
+inline vd FromBits(vl x) { return reinterpret_cast<vd>(x); }
+inline unsigned long long Bits(double x) { return __builtin_bit_cast(unsigned long long, x); }
+inline double FromBits(unsigned long long x) { return __builtin_bit_cast(double, x); }
 
 inline double Sum(vd x) {
   double s = x[0];
@@ -80,16 +97,19 @@ inline double Sum(vd x) {
 
 // x = n ln2 + r with |r| <= ln2 / 2 (Cody-Waite, two constants): r, and 2^n built in the
 // exponent bits.
+// V: vd, or double for one value (as for every function below that is a template on V).
+template <typename V>
 struct Ln2Reduced {
-  vd r, scale;
+  V r, scale;
 };
-inline Ln2Reduced ReduceByLn2(vd x) {
-  const vd kd = x * 1.4426950408889634074 + kShifter;
-  const vd n = kd - kShifter;
-  const vd r = (x - n * 6.93147180369123816490e-01) - n * 1.90821492927058770002e-10;
+template <typename V>
+inline Ln2Reduced<V> ReduceByLn2(V x) {
+  const V kd = x * 1.4426950408889634074 + kShifter;
+  const V n = kd - kShifter;
+  const V r = (x - n * 6.93147180369123816490e-01) - n * 1.90821492927058770002e-10;
   // n + 1023 in the exponent field: kd's low bits hold n (two's complement) above kShifterBits.
-  const vl bits = (reinterpret_cast<vl>(kd) - (kShifterBits - 1023)) << 52;
-  return {r, reinterpret_cast<vd>(bits)};
+  const auto bits = (Bits(kd) - (kShifterBits - 1023)) << 52;
+  return {r, FromBits(bits)};
 }
 
 // How a polynomial is evaluated. The batched passes keep the FMA pipes busy with independent
@@ -115,11 +135,11 @@ constexpr double kExpQuotient[11] = {1.0,
                                      2.762635806939412e-07,
                                      2.511487341578675e-08};
 
-template <Order order = Order::kHorner>
-inline vd ExpQuotient(vd r) {
+template <Order order = Order::kHorner, typename V>
+inline V ExpQuotient(V r) {
   const double* a = kExpQuotient;
   if constexpr (order == Order::kHorner) {
-    vd p = Splat(a[10]);
+    V p = V{} + a[10];
     p = p * r + a[9];
     p = p * r + a[8];
     p = p * r + a[7];
@@ -131,29 +151,29 @@ inline vd ExpQuotient(vd r) {
     p = p * r + a[1];
     return p * r + a[0];
   } else {
-    const vd r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
-    const vd b0 = a[1] * r + a[0], b1 = a[3] * r + a[2], b2 = a[5] * r + a[4];
-    const vd b3 = a[7] * r + a[6], b4 = a[9] * r + a[8];
-    const vd c0 = b1 * r2 + b0, c1 = b3 * r2 + b2, c2 = a[10] * r2 + b4;
+    const V r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
+    const V b0 = a[1] * r + a[0], b1 = a[3] * r + a[2], b2 = a[5] * r + a[4];
+    const V b3 = a[7] * r + a[6], b4 = a[9] * r + a[8];
+    const V c0 = b1 * r2 + b0, c1 = b3 * r2 + b2, c2 = a[10] * r2 + b4;
     return c2 * r8 + (c1 * r4 + c0);
   }
 }
 
 // exp(x) for x in [-708, 709] (clamped outside; NaN stays NaN).
-template <Order order = Order::kHorner>
-inline vd Exp(vd x) {
-  x = Max(Splat(-708.0), Min(Splat(709.0), x));
-  const Ln2Reduced t = ReduceByLn2(x);
+template <Order order = Order::kHorner, typename V>
+inline V Exp(V x) {
+  x = Max(V{} - 708.0, Min(V{} + 709.0, x));
+  const Ln2Reduced<V> t = ReduceByLn2(x);
   return (ExpQuotient<order>(t.r) * t.r + 1.0) * t.scale;
 }
 
 // exp(x) - 1 for x <= 0 down to -708, accurate relative to the result also near 0: with
 // exp(x) = 2^n (1 + q), exp(x) - 1 = 2^n q + (2^n - 1), exact when n = 0.
-template <Order order = Order::kHorner>
-inline vd Expm1Negative(vd x) {
-  x = Max(Splat(-708.0), x);
-  const Ln2Reduced t = ReduceByLn2(x);
-  const vd q = ExpQuotient<order>(t.r) * t.r;  // exp(r) - 1
+template <Order order = Order::kHorner, typename V>
+inline V Expm1Negative(V x) {
+  x = Max(V{} - 708.0, x);
+  const Ln2Reduced<V> t = ReduceByLn2(x);
+  const V q = ExpQuotient<order>(t.r) * t.r;  // exp(r) - 1
   return t.scale * q + (t.scale - 1.0);
 }
 
@@ -163,13 +183,58 @@ inline vd Tanh(vd z) { return 1.0 - 2.0 / (1.0 + Exp<order>(2.0 * z)); }
 
 // tanh accurate relative to its value (as std::tanh, which the reference uses for the features
 // and the clamp): tanh |z| = -expm1(-2|z|) / (2 + expm1(-2|z|)), then the sign.
-template <Order order = Order::kHorner>
-inline vd TanhAccurate(vd z) {
-  const vd zero = Splat(0.0);
-  const vd a = z < zero ? -z : z;
-  const vd e = Expm1Negative<order>(-2.0 * a);
-  const vd t = -e / (2.0 + e);
+template <Order order = Order::kHorner, typename V>
+inline V TanhAccurate(V z) {
+  const V zero = V{};
+  const V a = z < zero ? -z : z;
+  const V e = Expm1Negative<order>(-2.0 * a);
+  const V t = -e / (2.0 + e);
   return z < zero ? -t : t;
+}
+
+// (tanh(x) / x - 1) / x^2 as a polynomial p in z = x^2 for |x| <= 1 (interpolation at 16
+// Chebyshev nodes of [0, 1] in 60-digit arithmetic, then rounded to double): tanh x = x + x z p(z)
+// evaluated as below is within 1.14 ulp of tanh over |x| < 1 (against long double on 4e6 points;
+// TanhAccurate: 3.8 ulp, glibc's tanh: 2.2). Coefficients of z^0 .. z^15.
+constexpr double kTanhSmall[16] = {-0.3333333333333333,
+                                   0.1333333333333309,
+                                   -0.05396825396804637,
+                                   0.02186948852912909,
+                                   -0.008863235404578283,
+                                   0.003592126679366341,
+                                   -0.0014558246920964941,
+                                   0.0005899792946300052,
+                                   -0.00023895705228738225,
+                                   9.646277743313181e-05,
+                                   -3.8389607893147334e-05,
+                                   1.4606131676715378e-05,
+                                   -4.987760317520347e-06,
+                                   1.3791814499083342e-06,
+                                   -2.6330772232959337e-07,
+                                   2.5155023659382105e-08};
+
+// tanh of one value, accurate relative to it (as std::tanh), for the single-point paths, which
+// wait on its result: for |z| < 1 the odd polynomial above (no exp, no division: a third of
+// TanhAccurate's chain), else 1 - 2 / (1 + exp(2 |z|)), which does not cancel there (1.1 ulp).
+// A branch: one value takes one path. In the fits of the star, whale, knight and dog both the
+// input's and the clamp's tanh took the first at every coupling of 20 000 queries within two
+// radii of the centre (the input's takes the second for |u| >= 3); NaN takes the second, which
+// keeps it.
+inline double TanhOne(double z) {
+  const double z2 = z * z;
+  if (z2 < 1.0) {
+    const double* c = kTanhSmall;
+    const double z4 = z2 * z2, z8 = z4 * z4;
+    const double b0 = c[1] * z2 + c[0], b1 = c[3] * z2 + c[2], b2 = c[5] * z2 + c[4];
+    const double b3 = c[7] * z2 + c[6], b4 = c[9] * z2 + c[8], b5 = c[11] * z2 + c[10];
+    const double b6 = c[13] * z2 + c[12], b7 = c[15] * z2 + c[14];
+    const double d0 = b1 * z4 + b0, d1 = b3 * z4 + b2, d2 = b5 * z4 + b4, d3 = b7 * z4 + b6;
+    const double p = (d3 * z8 + d2) * (z8 * z8) + (d1 * z8 + d0);
+    return (z * z2) * p + z;  // (+0 for -0: nothing the subnet computes depends on a zero's sign)
+  }
+  const double a = z < 0.0 ? -z : z;
+  const double t = 1.0 - 2.0 / (1.0 + Exp<Order::kEstrin>(2.0 * a));
+  return z < 0.0 ? -t : t;
 }
 
 // sin and cos of x for |x| < 2^20 or so (here |x| < 3 pi K): x = q pi/2 + r, |r| <= pi/4, Taylor
@@ -767,14 +832,24 @@ inline vd LoadFirst(const double* p, int n) {
   return x;
 }
 
-// The sum of the lanes as a tree (a chain of log2(lanes) additions instead of lanes - 1).
+// The sum of the lanes as a tree (a chain of log2(lanes) additions instead of lanes - 1), the
+// halves added in registers: ((x0 + x4) + (x2 + x6)) + ((x1 + x5) + (x3 + x7)) for 8 lanes.
 inline double SumTree(vd x) {
-  double a[kLanes];
-  Store(a, x);
-  for (int half = kLanes / 2; half >= 1; half /= 2) {
-    for (int l = 0; l < half; ++l) a[l] += a[l + half];
-  }
-  return a[0];
+#if SDDT_VECTOR_BYTES == 64
+  // (The zero-masking extract with a full mask is the plain instruction; GCC 12's unmasked one
+  // warns, as above.)
+  typedef double v4d __attribute__((vector_size(32)));
+  const v4d low = __builtin_shufflevector(x, x, 0, 1, 2, 3);
+  const __m256d h = _mm256_add_pd(reinterpret_cast<__m256d>(low),
+                                  _mm512_maskz_extractf64x4_pd(0xF, Native(x), 1));
+  const __m128d q = _mm_add_pd(_mm256_castpd256_pd128(h), _mm256_extractf128_pd(h, 1));
+#elif SDDT_VECTOR_BYTES == 32
+  const vd_native n = Native(x);
+  const __m128d q = _mm_add_pd(_mm256_castpd256_pd128(n), _mm256_extractf128_pd(n, 1));
+#else
+  const __m128d q = Native(x);
+#endif
+  return _mm_cvtsd_f64(_mm_add_sd(q, _mm_unpackhi_pd(q, q)));
 }
 
 // Lanes of two vectors (lo then hi) holding interleaved pairs: the even ones, the odd ones.
@@ -795,7 +870,12 @@ int PointRows(const Net& net) {
   return (rows + 7) / 8 * 8;
 }
 
-void PointSubnet(const Net& net, int q, double u, bool second, double* out, double* scratch) {
+// (Always inlined into PointInverse's loop: out stays in registers and the next coupling's work
+// can start before this one's derivatives are done. With a call per coupling the policy query
+// took 1.93 us instead of 1.72.)
+__attribute__((always_inline)) inline void PointSubnet(const Net& net, int q, double u,
+                                                       bool second, double* out,
+                                                       double* scratch) {
   const int K = net.frequencies, W = net.width, F = net.features();
   const int rows = PointRows(net);
   double* in[3] = {scratch, scratch + rows, scratch + 2 * rows};
@@ -804,7 +884,7 @@ void PointSubnet(const Net& net, int q, double u, bool second, double* out, doub
   const vd zero = Splat(0.0);
 
   // Features (value, d/du, d2/du2): w = 3 tanh(u / 3), then sin and cos of k pi w.
-  const double th_in = TanhAccurate<Order::kEstrin>(Splat(u * (1.0 / kInputSaturation)))[0];
+  const double th_in = TanhOne(u * (1.0 / kInputSaturation));
   const double w = kInputSaturation * th_in, dw = 1.0 - th_in * th_in;
   const double d2w = -2.0 * th_in * dw * (1.0 / kInputSaturation);
   in[0][0] = w;
@@ -912,11 +992,12 @@ void PointSubnet(const Net& net, int q, double u, bool second, double* out, doub
   }
   const double raw = SumTree(raw0) + bo[0], d_raw = SumTree(raw1);
   // s = c tanh(raw / c): s' = tanh' raw', s'' = tanh' raw'' - 2 tanh tanh' raw'^2 / c.
-  const double th = TanhAccurate<Order::kEstrin>(Splat(raw * (1.0 / net.clamp)))[0];
+  const double th = TanhOne(raw * (1.0 / net.clamp));
   const double dth = 1.0 - th * th;
   const double s = net.clamp * th;
   out[0] = s;
-  out[1] = Exp<Order::kEstrin>(Splat(s))[0];
+  out[1] = Exp<Order::kEstrin>(s);
+  out[7] = Exp<Order::kEstrin>(-s);  // beside exp(s), not after it: the inverse's multiplier
   out[2] = SumTree(t0) + bo[1];
   out[3] = dth * d_raw;
   out[4] = SumTree(t1);
@@ -924,13 +1005,117 @@ void PointSubnet(const Net& net, int q, double u, bool second, double* out, doub
   out[6] = second ? SumTree(t2) : 0.0;
 }
 
+void PointSubnetCall(const Net& net, int q, double u, bool second, double* out, double* scratch) {
+  PointSubnet(net, q, u, second, out, scratch);
+}
+
+// A 2 x 2 matrix, column-major as Eigen's Matrix2d.
+struct Mat2 {
+  double m[4];
+  double& operator()(int r, int c) { return m[r + 2 * c]; }
+  double operator()(int r, int c) const { return m[r + 2 * c]; }
+};
+
+// R^T A R for a rotation R.
+Mat2 Conjugate(const Mat2& A, const Mat2& R) {
+  Mat2 T, out;  // T = A R
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 2; ++c) T(r, c) = A(r, 0) * R(0, c) + A(r, 1) * R(1, c);
+  }
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 2; ++c) out(r, c) = R(0, r) * T(0, c) + R(1, r) * T(1, c);
+  }
+  return out;
+}
+
+// F^-1 at one point, the couplings undone from the output end as in CouplingInn's reference
+// (inn.cpp, InverseWithJacobian: the same recursions for M = dx/dv, H[m] = d2x_m/dv2 and
+// N = dv/dx), with every subnet inlined.
+void PointInverse(const Net& net, const double* x, double* y, double* M_out, double* H_out,
+                  double* N_out, double* scratch) {
+  const bool second = H_out != nullptr;
+  double v[2] = {x[0], x[1]};
+  Mat2 M = {{1.0, 0.0, 0.0, 1.0}}, N = {{1.0, 0.0, 0.0, 1.0}};
+  Mat2 H[2] = {{{0.0, 0.0, 0.0, 0.0}}, {{0.0, 0.0, 0.0, 0.0}}};
+  for (int b = net.blocks - 1; b >= 0; --b) {
+    Mat2 R;
+    for (int k = 0; k < 4; ++k) R.m[k] = net.rotations[4 * b + k];
+    const double v0 = R(0, 0) * v[0] + R(1, 0) * v[1], v1 = R(0, 1) * v[0] + R(1, 1) * v[1];
+    v[0] = v0;
+    v[1] = v1;
+    const Mat2 M0 = M;
+    for (int r = 0; r < 2; ++r) {
+      for (int c = 0; c < 2; ++c) M(r, c) = M0(r, 0) * R(0, c) + M0(r, 1) * R(1, c);
+    }
+    if (N_out) {
+      const Mat2 N0 = N;
+      for (int r = 0; r < 2; ++r) {
+        for (int c = 0; c < 2; ++c) N(r, c) = R(0, r) * N0(0, c) + R(1, r) * N0(1, c);
+      }
+    }
+    if (second) {
+      H[0] = Conjugate(H[0], R);
+      H[1] = Conjugate(H[1], R);
+    }
+    for (int c = 1; c >= 0; --c) {
+      const int i = c, j = 1 - c;
+      // out = {s, exp(s), t, ds, dt, d2s, d2t, exp(-s)}
+      double sv[8];
+      PointSubnet(net, 2 * b + c, v[j], second, sv, scratch);
+      v[i] = (v[i] - sv[2]) * sv[7];
+      const double exp_s = sv[1];
+      const double a_ij = v[i] * exp_s * sv[3] + sv[4];
+      if (second) {
+        // x_i' = x_i e^s + t: A = I but A(i, i) = e^s, A(i, j) = a_ij; its Hessian in (i, j):
+        // d2/dx_i dx_j = e^s s', d2/dx_j^2 = x_i e^s (s'' + s'^2) + t''.
+        Mat2 A = {{1.0, 0.0, 0.0, 1.0}};
+        A(i, i) = exp_s;
+        A(i, j) = a_ij;
+        Mat2 HL = {{0.0, 0.0, 0.0, 0.0}};
+        HL(i, j) = HL(j, i) = exp_s * sv[3];
+        HL(j, j) = v[i] * exp_s * (sv[5] + sv[3] * sv[3]) + sv[6];
+        for (int m = 0; m < 2; ++m) {
+          Mat2 T, AtHA;  // T = H[m] A, then A^T T
+          for (int r = 0; r < 2; ++r) {
+            for (int cc = 0; cc < 2; ++cc) T(r, cc) = H[m](r, 0) * A(0, cc) + H[m](r, 1) * A(1, cc);
+          }
+          for (int r = 0; r < 2; ++r) {
+            for (int cc = 0; cc < 2; ++cc) AtHA(r, cc) = A(0, r) * T(0, cc) + A(1, r) * T(1, cc);
+          }
+          for (int k = 0; k < 4; ++k) H[m].m[k] = AtHA.m[k] + M(m, i) * HL.m[k];
+        }
+      }
+      for (int r = 0; r < 2; ++r) {
+        M(r, j) += a_ij * M(r, i);
+        M(r, i) *= exp_s;
+      }
+      if (N_out) {
+        // A^-1 = I except row i: [e^-s, -a_ij e^-s] in columns (i, j).
+        for (int cc = 0; cc < 2; ++cc) N(i, cc) = (N(i, cc) - a_ij * N(j, cc)) * sv[7];
+      }
+    }
+  }
+  y[0] = v[0];
+  y[1] = v[1];
+  for (int k = 0; k < 4; ++k) M_out[k] = M.m[k];
+  if (second) {
+    for (int k = 0; k < 4; ++k) {
+      H_out[k] = H[0].m[k];
+      H_out[4 + k] = H[1].m[k];
+    }
+  }
+  if (N_out) {
+    for (int k = 0; k < 4; ++k) N_out[k] = N.m[k];
+  }
+}
+
 std::size_t ScratchDoubles(const Net& net) { return Scratch::Doubles(net); }
 
 }  // namespace
 
 const Table& GetTable() {
-  static const Table table{SDDT_KERNEL_NAME, &ScratchDoubles, &ForwardChunk, &InverseChunk,
-                           &BackwardChunk, &TangentChunk, &PointSubnet};
+  static const Table table{SDDT_KERNEL_NAME, &ScratchDoubles, &ForwardChunk,   &InverseChunk,
+                           &BackwardChunk,   &TangentChunk,  &PointSubnetCall, &PointInverse};
   return table;
 }
 

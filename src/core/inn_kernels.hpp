@@ -12,8 +12,9 @@
 // conditioning one, then the subnet's hidden activations, tanh(raw / clamp) and exp(s) per point:
 // the reverse pass recomputes only the features from them, not the whole subnet (its hidden
 // layers are most of the forward pass's work; the features are a sixth of it, and storing them
-// too gained 2 % for 1.7 times the tape). The single-point paths (point_subnet) put a subnet's
-// hidden units in the lanes instead, since one point cannot fill them.
+// too gained 2 % for 1.7 times the tape). The single-point paths (point_subnet, and point_inverse
+// with every subnet inlined) put a subnet's hidden units in the lanes instead, since one point
+// cannot fill them.
 #include <cstddef>
 #include <cstdint>
 
@@ -67,16 +68,22 @@ struct Table {
   // v: 2 x count inputs y in, F(y) out; dv: 2 x count tangents dy in, J_F(y) dy out.
   void (*tangent)(const Net& net, double* v, double* dv, int count, double* scratch);
   // Subnet q at one conditioning value u, for the single-point paths (the policy's query):
-  // out = {s, exp(s), t, ds/du, dt/du, d2s/du2, d2t/du2}, vectorised over the hidden units
-  // instead of over points. The second derivatives only when `second` (else 0); s, exp(s), t and
-  // the first derivatives are the same bits either way. scratch: PointScratchDoubles(net)
+  // out = {s, exp(s), t, ds/du, dt/du, d2s/du2, d2t/du2, exp(-s)}, vectorised over the hidden
+  // units instead of over points. The second derivatives only when `second` (else 0); the others
+  // are the same bits either way. scratch: PointScratchDoubles(net)
   // doubles, any alignment.
   void (*point_subnet)(const Net& net, int q, double u, bool second, double* out, double* scratch);
+  // F^-1 at one point (CouplingInn::InverseWithJacobian): x (2 doubles) in, y (2) out, M (4,
+  // column-major) the Jacobian dx/dy of F at y; H (8: d2x_0/dy2 then d2x_1/dy2, each 2 x 2
+  // column-major) and N (4: dy/dx) when not null. y and M are the same bits whether or not H and
+  // N are asked for. scratch: PointScratchDoubles(net) doubles.
+  void (*point_inverse)(const Net& net, const double* x, double* y, double* M, double* H,
+                        double* N, double* scratch);
 };
 
-// Scratch of point_subnet for every instruction set: two sets of value, first and second
-// derivative rows, each as long as the features or the hidden layer (the longer) padded to 8
-// lanes. (The kernels compute the same with their own copy: see the note at the top.)
+// Scratch of point_subnet and point_inverse for every instruction set: two sets of value, first
+// and second derivative rows, each as long as the features or the hidden layer (the longer)
+// padded to 8 lanes. (The kernels compute the same with their own copy: see the note at the top.)
 inline std::size_t PointScratchDoubles(const Net& net) {
   const int longer = net.width > net.features() ? net.width : net.features();
   return static_cast<std::size_t>(6) * static_cast<std::size_t>((longer + 7) / 8 * 8);

@@ -192,9 +192,9 @@ class CouplingInn {
   // input) and the Jacobian of F^-1 at x, accumulated step by step: a strongly bent F has a J_x_y
   // too ill-conditioned to invert (entries ~1e8, determinant exp(sum s) ~ 1). What the policy's
   // Jacobian needs. With the fast kernels (kernels() not kReference) each subnet runs vectorised
-  // over its hidden units (about 3 us per policy query at the fit's default architecture, 2 to 3
-  // times the reference's speed); the values are the same bits with or without the second
-  // derivatives. noexcept: non-finite input gives non-finite output, never an exception.
+  // over its hidden units (about 1.7 us per policy query at the fit's default architecture on
+  // AVX-512, bench/results/single_query/); the values are the same bits with or without the
+  // second derivatives. noexcept: non-finite input gives non-finite output, never an exception.
   // `ws` must be compatible with this network (IsCompatible).
   InnWorkspace MakeWorkspace() const;
   // True when ws has the buffers the single-point paths need: made by MakeWorkspace() of a network
