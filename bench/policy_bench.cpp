@@ -7,17 +7,16 @@
 // second argument: 0 the reference implementation, 1 the fast kernels, measured in the same run.
 //   build-*/bench/policy_bench --benchmark_counters_tabular=true
 #include <exception>
-#include <map>
 #include <random>
 #include <string>
 
 #include <benchmark/benchmark.h>
 
+#include "fitted_policy.hpp"
 #include "sddt/fit.hpp"
 #include "sddt/model.hpp"
 #include "sddt/policy.hpp"
 #include "sddt/rollout.hpp"
-#include "sddt/sketch.hpp"
 
 namespace {
 
@@ -87,24 +86,9 @@ void BM_PolicyVelocitySingle(benchmark::State& state) {
 }
 BENCHMARK(BM_PolicyVelocitySingle)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
 
-// The paper's eight shapes, fitted by the default pipeline (seed 0) once per shape and process.
+// The paper's eight shapes (fitted by the default pipeline, once per shape and process).
 const char* const kPaperShapes[] = {"star", "pentagon", "arrow", "knight",
                                     "flower", "whale", "dog", "eagle"};
-const sddt::Policy& FittedPolicy(int index) {
-  static std::map<int, sddt::Policy> policies;
-  auto found = policies.find(index);
-  if (found == policies.end()) {
-    const std::string path =
-        std::string(SDDT_SOURCE_DIR) + "/datasets/silhouettes/" + kPaperShapes[index] + ".csv";
-    sddt::FitOptions options;
-    options.seed = 0;
-    sddt::FitSummary summary;
-    const sddt::Model model =
-        sddt::Fit(sddt::SurfaceSketch::Prepare(sddt::ReadSketch(path).points), options, &summary);
-    found = policies.emplace(index, sddt::Policy(model)).first;
-  }
-  return found->second;
-}
 
 // One query on a fitted model at the states a control loop asks about, in their order: 1 024
 // samples of the exact rollout (40 time units) from a start 2 sketch radii off the centre, above
@@ -114,7 +98,7 @@ void BM_PolicyVelocityFitted(benchmark::State& state) {
   const sddt::Policy* fitted = nullptr;
   Eigen::Matrix3Xd points;
   try {  // a fit or a rollout that fails skips this row, not the whole run
-    fitted = &FittedPolicy(static_cast<int>(state.range(0)));
+    fitted = &sddt_bench::FittedPolicy(kPaperShapes[state.range(0)]);
     const sddt::Normalisation& norm = fitted->model().normalisation;
     Eigen::Matrix3Xd start(3, 1);
     start << norm.centre.x() + 1.6 * norm.scale, 0.8 * norm.scale,

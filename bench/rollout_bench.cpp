@@ -13,40 +13,23 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <random>
 #include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "fitted_policy.hpp"
 #include "sddt/error.hpp"
-#include "sddt/fit.hpp"
 #include "sddt/model.hpp"
 #include "sddt/policy.hpp"
 #include "sddt/rollout.hpp"
-#include "sddt/sketch.hpp"
 
 namespace {
 
 const char* ShapeName(int index) { return index == 0 ? "star" : "eagle"; }
 
-// Fitted once per shape and process.
-const sddt::Policy& FittedPolicy(int index) {
-  static std::map<int, sddt::Policy> policies;
-  auto found = policies.find(index);
-  if (found == policies.end()) {
-    const std::string path =
-        std::string(SDDT_SOURCE_DIR) + "/datasets/silhouettes/" + ShapeName(index) + ".csv";
-    sddt::FitOptions options;
-    options.seed = 0;
-    sddt::FitSummary summary;
-    const sddt::Model model =
-        sddt::Fit(sddt::SurfaceSketch::Prepare(sddt::ReadSketch(path).points), options, &summary);
-    found = policies.emplace(index, sddt::Policy(model)).first;
-  }
-  return found->second;
-}
+const sddt::Policy& FittedPolicy(int index) { return sddt_bench::FittedPolicy(ShapeName(index)); }
 
 // Uniform in the ball of radius 3 s about (c_x, 0, c_z): s the sketch's mean radius, c its
 // centroid (the fit's normalisation).
