@@ -84,7 +84,9 @@ void BM_PolicyVelocitySingle(benchmark::State& state) {
   }
   Label(state, policy.model().architecture);
 }
-BENCHMARK(BM_PolicyVelocitySingle)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
+// Not 2, as for the batch below: its random 0.3 output weights fail the policy's cycle check (the
+// constructor throws, which ended the whole run).
+BENCHMARK(BM_PolicyVelocitySingle)->Arg(0)->Arg(1)->Arg(3)->Arg(4)->Unit(benchmark::kMicrosecond);
 
 // The paper's eight shapes (fitted by the default pipeline, once per shape and process).
 const char* const kPaperShapes[] = {"star", "pentagon", "arrow", "knight",
