@@ -962,7 +962,7 @@ namespace {
 template <typename Value>
 Value KernelSubnetPoint(const inn_kernels::Table& table, const inn_kernels::Net& net, int q,
                         double u, bool second, InnWorkspace& ws) noexcept {
-  double out[8];
+  double out[7];
   table.point_subnet(net, q, u, second, out, ws.kernel_scratch.data());
   return Value{out[0], out[1], out[2], out[3], out[4], out[5], out[6]};
 }

@@ -997,7 +997,6 @@ __attribute__((always_inline)) inline void PointSubnet(const Net& net, int q, do
   const double s = net.clamp * th;
   out[0] = s;
   out[1] = Exp<Order::kEstrin>(s);
-  out[7] = Exp<Order::kEstrin>(-s);  // beside exp(s), not after it: the inverse's multiplier
   out[2] = SumTree(t0) + bo[1];
   out[3] = dth * d_raw;
   out[4] = SumTree(t1);
@@ -1016,17 +1015,23 @@ struct Mat2 {
   double operator()(int r, int c) const { return m[r + 2 * c]; }
 };
 
-// R^T A R for a rotation R.
-Mat2 Conjugate(const Mat2& A, const Mat2& R) {
-  Mat2 T, out;  // T = A R
+// A B, and A^T B.
+Mat2 Product(const Mat2& A, const Mat2& B) {
+  Mat2 out;
   for (int r = 0; r < 2; ++r) {
-    for (int c = 0; c < 2; ++c) T(r, c) = A(r, 0) * R(0, c) + A(r, 1) * R(1, c);
-  }
-  for (int r = 0; r < 2; ++r) {
-    for (int c = 0; c < 2; ++c) out(r, c) = R(0, r) * T(0, c) + R(1, r) * T(1, c);
+    for (int c = 0; c < 2; ++c) out(r, c) = A(r, 0) * B(0, c) + A(r, 1) * B(1, c);
   }
   return out;
 }
+Mat2 TransposeProduct(const Mat2& A, const Mat2& B) {
+  Mat2 out;
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 2; ++c) out(r, c) = A(0, r) * B(0, c) + A(1, r) * B(1, c);
+  }
+  return out;
+}
+// A^T H A: a Hessian through the map whose Jacobian is A.
+Mat2 Conjugate(const Mat2& H, const Mat2& A) { return TransposeProduct(A, Product(H, A)); }
 
 // F^-1 at one point, the couplings undone from the output end as in CouplingInn's reference
 // (inn.cpp, InverseWithJacobian: the same recursions for M = dx/dv, H[m] = d2x_m/dv2 and
@@ -1043,27 +1048,20 @@ void PointInverse(const Net& net, const double* x, double* y, double* M_out, dou
     const double v0 = R(0, 0) * v[0] + R(1, 0) * v[1], v1 = R(0, 1) * v[0] + R(1, 1) * v[1];
     v[0] = v0;
     v[1] = v1;
-    const Mat2 M0 = M;
-    for (int r = 0; r < 2; ++r) {
-      for (int c = 0; c < 2; ++c) M(r, c) = M0(r, 0) * R(0, c) + M0(r, 1) * R(1, c);
-    }
-    if (N_out) {
-      const Mat2 N0 = N;
-      for (int r = 0; r < 2; ++r) {
-        for (int c = 0; c < 2; ++c) N(r, c) = R(0, r) * N0(0, c) + R(1, r) * N0(1, c);
-      }
-    }
+    M = Product(M, R);
+    if (N_out) N = TransposeProduct(R, N);
     if (second) {
       H[0] = Conjugate(H[0], R);
       H[1] = Conjugate(H[1], R);
     }
     for (int c = 1; c >= 0; --c) {
       const int i = c, j = 1 - c;
-      // out = {s, exp(s), t, ds, dt, d2s, d2t, exp(-s)}
-      double sv[8];
+      // sv = {s, exp(s), t, ds, dt, d2s, d2t}; exp(-s) beside exp(s), so that the step multiplies
+      // instead of waiting on a division.
+      double sv[7];
       PointSubnet(net, 2 * b + c, v[j], second, sv, scratch);
-      v[i] = (v[i] - sv[2]) * sv[7];
-      const double exp_s = sv[1];
+      const double exp_s = sv[1], exp_minus_s = Exp<Order::kEstrin>(-sv[0]);
+      v[i] = (v[i] - sv[2]) * exp_minus_s;
       const double a_ij = v[i] * exp_s * sv[3] + sv[4];
       if (second) {
         // x_i' = x_i e^s + t: A = I but A(i, i) = e^s, A(i, j) = a_ij; its Hessian in (i, j):
@@ -1075,13 +1073,7 @@ void PointInverse(const Net& net, const double* x, double* y, double* M_out, dou
         HL(i, j) = HL(j, i) = exp_s * sv[3];
         HL(j, j) = v[i] * exp_s * (sv[5] + sv[3] * sv[3]) + sv[6];
         for (int m = 0; m < 2; ++m) {
-          Mat2 T, AtHA;  // T = H[m] A, then A^T T
-          for (int r = 0; r < 2; ++r) {
-            for (int cc = 0; cc < 2; ++cc) T(r, cc) = H[m](r, 0) * A(0, cc) + H[m](r, 1) * A(1, cc);
-          }
-          for (int r = 0; r < 2; ++r) {
-            for (int cc = 0; cc < 2; ++cc) AtHA(r, cc) = A(0, r) * T(0, cc) + A(1, r) * T(1, cc);
-          }
+          const Mat2 AtHA = Conjugate(H[m], A);
           for (int k = 0; k < 4; ++k) H[m].m[k] = AtHA.m[k] + M(m, i) * HL.m[k];
         }
       }
@@ -1091,7 +1083,7 @@ void PointInverse(const Net& net, const double* x, double* y, double* M_out, dou
       }
       if (N_out) {
         // A^-1 = I except row i: [e^-s, -a_ij e^-s] in columns (i, j).
-        for (int cc = 0; cc < 2; ++cc) N(i, cc) = (N(i, cc) - a_ij * N(j, cc)) * sv[7];
+        for (int cc = 0; cc < 2; ++cc) N(i, cc) = (N(i, cc) - a_ij * N(j, cc)) * exp_minus_s;
       }
     }
   }

@@ -68,9 +68,9 @@ struct Table {
   // v: 2 x count inputs y in, F(y) out; dv: 2 x count tangents dy in, J_F(y) dy out.
   void (*tangent)(const Net& net, double* v, double* dv, int count, double* scratch);
   // Subnet q at one conditioning value u, for the single-point paths (the policy's query):
-  // out = {s, exp(s), t, ds/du, dt/du, d2s/du2, d2t/du2, exp(-s)}, vectorised over the hidden
-  // units instead of over points. The second derivatives only when `second` (else 0); the others
-  // are the same bits either way. scratch: PointScratchDoubles(net)
+  // out = {s, exp(s), t, ds/du, dt/du, d2s/du2, d2t/du2}, vectorised over the hidden units
+  // instead of over points. The second derivatives only when `second` (else 0); s, exp(s), t and
+  // the first derivatives are the same bits either way. scratch: PointScratchDoubles(net)
   // doubles, any alignment.
   void (*point_subnet)(const Net& net, int q, double u, bool second, double* out, double* scratch);
   // F^-1 at one point (CouplingInn::InverseWithJacobian): x (2 doubles) in, y (2) out, M (4,
