@@ -7,7 +7,7 @@
 add_library(sddt_cli_framework STATIC command.cpp numbers.cpp helper_programs.cpp)
 target_include_directories(sddt_cli_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(sddt_cli_framework PRIVATE ${SDDT_WARNINGS})
-target_link_libraries(sddt_cli_framework PUBLIC CLI11::CLI11 sddt_core)
+target_link_libraries(sddt_cli_framework PUBLIC CLI11::CLI11 sddt_core PRIVATE ${CMAKE_DL_LIBS})
 
 file(GLOB SDDT_CLI_SOURCES CONFIGURE_DEPENDS *.cpp)
 list(REMOVE_ITEM SDDT_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/command.cpp

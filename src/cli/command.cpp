@@ -1,5 +1,6 @@
 #include "command.hpp"
 
+#include <dlfcn.h>
 #include <malloc.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -143,6 +144,17 @@ void KeepLargeBuffersInTheHeap() {
 
 }  // namespace
 
+// Debian's libblas.so.3 is OpenBLAS (pthreads), which OpenCV and Ipopt load. At load it starts a
+// thread per core that spins on sched_yield for about 0.13 s here, waiting for work. No
+// subcommand needs threaded BLAS at its start, and under `--threads 2` the spin takes the
+// second core from the fit's pass worker: 1 to 6 % of a paper shape's wall time and 3 to 7 % of
+// its CPU (bench/results/threads/). blas_thread_shutdown_ is OpenBLAS's own (its fork handler's);
+// its next threaded call starts the threads again. Any other BLAS lacks it: nothing to do.
+void StopIdleBlasThreads() {
+  const auto shutdown = reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "blas_thread_shutdown_"));
+  if (shutdown) shutdown();
+}
+
 std::vector<CommandEntry>& Registry() {
   static std::vector<CommandEntry> registry;
   return registry;
@@ -184,6 +196,7 @@ CLI::Option* OutputDirectory(CLI::Option* option, std::vector<std::string> files
 
 int RunProgram(int argc, char** argv, const std::string& description, const std::string& version) {
   KeepLargeBuffersInTheHeap();  // `sddt` and the helper programs it runs (`sddt bench`'s fits)
+  StopIdleBlasThreads();
   // Ctrl-C or a kill during a write leaves no temporary file behind.
   RemoveTemporariesOnSignals();
   CLI::App app{description};
