@@ -3,8 +3,9 @@
 // paper shapes' fits, a batch of 1e5 queries (and
 // the same through per-point Jacobians, as before the tangent kernel), F and
 // F^-1 batches, one fit evaluation (taped forward and reverse pass of 1 000 points), the reverse
-// pass alone, and the per-point parameter Jacobian for 400 points. The INN benchmarks take a
-// second argument: 0 the reference implementation, 1 the fast kernels, measured in the same run.
+// pass alone, the per-point parameter Jacobian for 400 points, and one fit evaluation at a fit's
+// batch sizes on one and two threads. The INN benchmarks take a second argument: 0 the reference
+// implementation, 1 the fast kernels, measured in the same run (the threads row: the thread count).
 //   build-*/bench/policy_bench --benchmark_counters_tabular=true
 #include <exception>
 #include <random>
@@ -242,6 +243,32 @@ void BM_InnFitEvaluation1000(benchmark::State& state) {
 BENCHMARK(BM_InnFitEvaluation1000)
     ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
+
+// One fit evaluation (taped forward, then the reverse pass) at the fit's default architecture on
+// the fast kernels, at a fit's batch sizes (first argument: points) over 1 or 2 threads (second):
+// how much of a second core the passes themselves use, apart from the fit's serial work.
+void BM_InnFitEvaluationThreads(benchmark::State& state) {
+  sddt::CouplingInn inn(Architecture(3));
+  inn.Initialise(1, 0.3);
+  inn.set_threads(static_cast<int>(state.range(1)));
+  const int n = static_cast<int>(state.range(0));
+  const Eigen::Matrix2Xd points = Points2(n);
+  const Eigen::Matrix2Xd g = Points2(n) * 0.1;
+  sddt::InnTape tape;
+  Eigen::VectorXd grad;
+  Eigen::Matrix2Xd grad_y;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(inn.Forward(points, nullptr, nullptr, &tape).data());
+    inn.Backward(tape, g, &grad, &grad_y);
+    benchmark::DoNotOptimize(grad.data());
+  }
+  state.SetItemsProcessed(state.iterations() * points.cols());
+  LabelKernels(state, inn);
+}
+BENCHMARK(BM_InnFitEvaluationThreads)
+    ->ArgsProduct({{448, 768, 896, 1536}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // The reverse pass alone (parameter gradient and input cotangents) on a tape of 1 000 points.
 void BM_InnBackward1000(benchmark::State& state) {
