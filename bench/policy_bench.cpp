@@ -223,35 +223,9 @@ void BM_InnInverseBatch(benchmark::State& state) {
 BENCHMARK(BM_InnInverseBatch)->ArgsProduct({{0, 1, 2, 3}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 // What one evaluation of the fit costs (HausdorffProblem::WeightedGradient's network share): a
-// taped forward pass of 1 000 points, then the reverse pass with the parameter gradient and the
+// taped forward pass of n points, then the reverse pass with the parameter gradient and the
 // input cotangents. Items are points.
-void BM_InnFitEvaluation1000(benchmark::State& state) {
-  const sddt::CouplingInn inn = BenchInn(state);
-  const Eigen::Matrix2Xd points = Points2(1000);
-  const Eigen::Matrix2Xd g = Points2(1000) * 0.1;
-  sddt::InnTape tape;
-  Eigen::VectorXd grad;
-  Eigen::Matrix2Xd grad_y;
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(inn.Forward(points, nullptr, nullptr, &tape).data());
-    inn.Backward(tape, g, &grad, &grad_y);
-    benchmark::DoNotOptimize(grad.data());
-  }
-  state.SetItemsProcessed(state.iterations() * points.cols());
-  LabelKernels(state, inn);
-}
-BENCHMARK(BM_InnFitEvaluation1000)
-    ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1}})
-    ->Unit(benchmark::kMillisecond);
-
-// One fit evaluation (taped forward, then the reverse pass) at the fit's default architecture on
-// the fast kernels, at a fit's batch sizes (first argument: points) over 1 or 2 threads (second):
-// how much of a second core the passes themselves use, apart from the fit's serial work.
-void BM_InnFitEvaluationThreads(benchmark::State& state) {
-  sddt::CouplingInn inn(Architecture(3));
-  inn.Initialise(1, 0.3);
-  inn.set_threads(static_cast<int>(state.range(1)));
-  const int n = static_cast<int>(state.range(0));
+void TimeFitEvaluations(benchmark::State& state, const sddt::CouplingInn& inn, int n) {
   const Eigen::Matrix2Xd points = Points2(n);
   const Eigen::Matrix2Xd g = Points2(n) * 0.1;
   sddt::InnTape tape;
@@ -264,6 +238,23 @@ void BM_InnFitEvaluationThreads(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * points.cols());
   LabelKernels(state, inn);
+}
+// At 1 000 points, the reference beside the fast kernels.
+void BM_InnFitEvaluation1000(benchmark::State& state) {
+  TimeFitEvaluations(state, BenchInn(state), 1000);
+}
+BENCHMARK(BM_InnFitEvaluation1000)
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
+
+// One fit evaluation (taped forward, then the reverse pass) at the fit's default architecture on
+// the fast kernels, at a fit's batch sizes (first argument: points) over 1 or 2 threads (second):
+// how much of a second core the passes themselves use, apart from the fit's serial work.
+void BM_InnFitEvaluationThreads(benchmark::State& state) {
+  sddt::CouplingInn inn(Architecture(3));
+  inn.Initialise(1, 0.3);
+  inn.set_threads(static_cast<int>(state.range(1)));
+  TimeFitEvaluations(state, inn, static_cast<int>(state.range(0)));
 }
 BENCHMARK(BM_InnFitEvaluationThreads)
     ->ArgsProduct({{448, 768, 896, 1536}, {1, 2}})
