@@ -7,7 +7,7 @@ target_compile_options(sddt_tests PRIVATE ${SDDT_WARNINGS})
 target_compile_definitions(sddt_tests PRIVATE
   SDDT_CLI_PATH="$<TARGET_FILE:sddt_cli>"
   SDDT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(sddt_tests PRIVATE sddt sddt_fit_internal sddt_cli_framework GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json
+target_link_libraries(sddt_tests PRIVATE sddt sddt_fit_internal sddt_cli_framework GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS}
                       ${OpenCV_LIBS})
 target_include_directories(sddt_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(sddt_tests sddt_cli sddt_viz_cli sddt_robot_cli sddt_bench_cli)

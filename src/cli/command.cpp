@@ -145,12 +145,18 @@ void KeepLargeBuffersInTheHeap() {
 }  // namespace
 
 // Debian's libblas.so.3 is OpenBLAS (pthreads), which OpenCV and Ipopt load. At load it starts a
-// thread per core that spins on sched_yield for about 0.13 s here, waiting for work. No
-// subcommand needs threaded BLAS at its start, and under `--threads 2` the spin takes the
-// second core from the fit's pass worker: 1 to 6 % of a paper shape's wall time and 3 to 7 % of
-// its CPU (bench/results/threads/). blas_thread_shutdown_ is OpenBLAS's own (its fork handler's);
-// its next threaded call starts the threads again. Any other BLAS lacks it: nothing to do.
-void StopIdleBlasThreads() {
+// thread per core that spins on sched_yield for about 0.13 s, waiting for work, and again after
+// every threaded call. Under `--threads 2` the spin at start took the second core from the fit's
+// pass worker (bench/results/threads/); under `--solver ipopt` MUMPS's calls woke it again and
+// again (a star fit: 26.5 s of CPU in that thread), and the result of a threaded BLAS call
+// depends on the thread count, so an ipopt fit depended on the machine's cores. The problems
+// BLAS sees here are small: it runs on the calling thread. blas_thread_shutdown_ is OpenBLAS's
+// own (its fork handler's): it ends the threads, and one thread keeps them from coming back.
+// Another BLAS lacks both functions: nothing to do.
+void MakeBlasSingleThreaded() {
+  const auto set_threads =
+      reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  if (set_threads) set_threads(1);
   const auto shutdown = reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "blas_thread_shutdown_"));
   if (shutdown) shutdown();
 }
@@ -196,7 +202,7 @@ CLI::Option* OutputDirectory(CLI::Option* option, std::vector<std::string> files
 
 int RunProgram(int argc, char** argv, const std::string& description, const std::string& version) {
   KeepLargeBuffersInTheHeap();  // `sddt` and the helper programs it runs (`sddt bench`'s fits)
-  StopIdleBlasThreads();
+  MakeBlasSingleThreaded();
   // Ctrl-C or a kill during a write leaves no temporary file behind.
   RemoveTemporariesOnSignals();
   CLI::App app{description};

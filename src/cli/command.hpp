@@ -66,10 +66,11 @@ CLI::Option* Input(CLI::Option* option);
 CLI::Option* Output(CLI::Option* option);
 CLI::Option* OutputDirectory(CLI::Option* option, std::vector<std::string> files);
 
-// Ends OpenBLAS's idle server threads, which spin for about 0.13 s after the library loads (see
-// command.cpp); OpenBLAS starts them again at its next threaded call. No-op under another BLAS.
-// RunProgram calls it first.
-void StopIdleBlasThreads();
+// Makes OpenBLAS run on the calling thread: its server threads, which spin for about 0.13 s after
+// the library loads and after every threaded call (see command.cpp), end and do not come back.
+// No-op under another BLAS. Call it while no other thread can be inside BLAS: RunProgram calls it
+// before it parses the command line.
+void MakeBlasSingleThreaded();
 
 // Parses the command line against every registered subcommand, runs the chosen one and maps
 // errors onto the exit codes above ("sddt: error: ..." on stderr).
