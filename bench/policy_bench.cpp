@@ -162,12 +162,14 @@ BENCHMARK(BM_PolicyVelocityBatchViaJacobians)->DenseRange(3, 4)->Unit(benchmark:
 // fast ones), 1 the fast kernels, so one run measures both side by side. The fast ones are those
 // SDDT_INN_KERNELS names (baseline, avx2 or avx512: another machine's kernels measured on this
 // one), else the best this CPU runs.
+sddt::InnKernels FastKernels(const sddt::CouplingInn& inn) {
+  const sddt::InnKernels named = inn.kernels();  // SDDT_INN_KERNELS's choice, else kAuto
+  return named == sddt::InnKernels::kReference ? sddt::InnKernels::kAuto : named;
+}
 sddt::CouplingInn BenchInn(const benchmark::State& state) {
   sddt::CouplingInn inn(Architecture(static_cast<int>(state.range(0))));
   inn.Initialise(1, 0.3);
-  const sddt::InnKernels named = inn.kernels();  // SDDT_INN_KERNELS's choice, else kAuto
-  const sddt::InnKernels fast = named == sddt::InnKernels::kReference ? sddt::InnKernels::kAuto : named;
-  inn.set_kernels(state.range(1) == 0 ? sddt::InnKernels::kReference : fast);
+  inn.set_kernels(state.range(1) == 0 ? sddt::InnKernels::kReference : FastKernels(inn));
   return inn;
 }
 
@@ -239,6 +241,7 @@ void TimeFitEvaluations(benchmark::State& state, const sddt::CouplingInn& inn, i
   state.SetItemsProcessed(state.iterations() * points.cols());
   LabelKernels(state, inn);
 }
+
 // At 1 000 points, the reference beside the fast kernels.
 void BM_InnFitEvaluation1000(benchmark::State& state) {
   TimeFitEvaluations(state, BenchInn(state), 1000);
@@ -248,11 +251,13 @@ BENCHMARK(BM_InnFitEvaluation1000)
     ->Unit(benchmark::kMillisecond);
 
 // One fit evaluation (taped forward, then the reverse pass) at the fit's default architecture on
-// the fast kernels, at a fit's batch sizes (first argument: points) over 1 or 2 threads (second):
-// how much of a second core the passes themselves use, apart from the fit's serial work.
+// the fast kernels (BenchInn's), at a fit's batch sizes (first argument: points) over 1 or 2
+// threads (second): how much of a second core the passes themselves use, apart from the fit's
+// serial work.
 void BM_InnFitEvaluationThreads(benchmark::State& state) {
   sddt::CouplingInn inn(Architecture(3));
   inn.Initialise(1, 0.3);
+  inn.set_kernels(FastKernels(inn));
   inn.set_threads(static_cast<int>(state.range(1)));
   TimeFitEvaluations(state, inn, static_cast<int>(state.range(0)));
 }
