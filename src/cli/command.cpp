@@ -147,12 +147,12 @@ void KeepLargeBuffersInTheHeap() {
 // Debian's libblas.so.3 is OpenBLAS (pthreads), which OpenCV and Ipopt load. At load it starts a
 // thread per core that spins on sched_yield for about 0.13 s, waiting for work, and again after
 // every threaded call. Under `--threads 2` the spin at start took the second core from the fit's
-// pass worker (bench/results/threads/); under `--solver ipopt` MUMPS's calls woke it again and
-// again (a star fit: 26.5 s of CPU in that thread), and the result of a threaded BLAS call
-// depends on the thread count, so an ipopt fit depended on the machine's cores. The problems
-// BLAS sees here are small: it runs on the calling thread. blas_thread_shutdown_ is OpenBLAS's
-// own (its fork handler's): it ends the threads, and one thread keeps them from coming back.
-// Another BLAS lacks both functions: nothing to do.
+// pass worker; under `--solver ipopt` MUMPS's calls woke it again and again (a star fit took 61 s
+// of CPU instead of 33), and the result of a threaded BLAS call depends on the thread count, so
+// an ipopt fit depended on the machine's cores (bench/results/threads/). The problems BLAS sees
+// here are small: it runs on the calling thread. blas_thread_shutdown_ is OpenBLAS's own (its
+// fork handler's): it ends the threads, and one thread keeps them from coming back. A BLAS other
+// than OpenBLAS lacks both functions: nothing to do.
 void MakeBlasSingleThreaded() {
   const auto set_threads =
       reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
