@@ -169,26 +169,27 @@ inline V Exp(V x) {
 
 // exp(x) - 1 for x <= 0 down to -708, accurate relative to the result also near 0: with
 // exp(x) = 2^n (1 + q), exp(x) - 1 = 2^n q + (2^n - 1), exact when n = 0.
-template <Order order = Order::kHorner, typename V>
-inline V Expm1Negative(V x) {
-  x = Max(V{} - 708.0, x);
-  const Ln2Reduced<V> t = ReduceByLn2(x);
-  const V q = ExpQuotient<order>(t.r) * t.r;  // exp(r) - 1
+template <Order order = Order::kHorner>
+inline vd Expm1Negative(vd x) {
+  x = Max(Splat(-708.0), x);
+  const Ln2Reduced<vd> t = ReduceByLn2(x);
+  const vd q = ExpQuotient<order>(t.r) * t.r;  // exp(r) - 1
   return t.scale * q + (t.scale - 1.0);
 }
 
 // tanh through one exp, as the reference's hidden layers do: absolute error at rounding level.
-template <Order order = Order::kHorner>
-inline vd Tanh(vd z) { return 1.0 - 2.0 / (1.0 + Exp<order>(2.0 * z)); }
+template <Order order = Order::kHorner, typename V>
+inline V Tanh(V z) { return 1.0 - 2.0 / (1.0 + Exp<order>(2.0 * z)); }
 
 // tanh accurate relative to its value (as std::tanh, which the reference uses for the features
-// and the clamp): tanh |z| = -expm1(-2|z|) / (2 + expm1(-2|z|)), then the sign.
-template <Order order = Order::kHorner, typename V>
-inline V TanhAccurate(V z) {
-  const V zero = V{};
-  const V a = z < zero ? -z : z;
-  const V e = Expm1Negative<order>(-2.0 * a);
-  const V t = -e / (2.0 + e);
+// and the clamp): tanh |z| = -expm1(-2|z|) / (2 + expm1(-2|z|)), then the sign. (The one-value
+// form is TanhOne, below.)
+template <Order order = Order::kHorner>
+inline vd TanhAccurate(vd z) {
+  const vd zero = Splat(0.0);
+  const vd a = z < zero ? -z : z;
+  const vd e = Expm1Negative<order>(-2.0 * a);
+  const vd t = -e / (2.0 + e);
   return z < zero ? -t : t;
 }
 
@@ -232,8 +233,7 @@ inline double TanhOne(double z) {
     const double p = (d3 * z8 + d2) * (z8 * z8) + (d1 * z8 + d0);
     return (z * z2) * p + z;  // (+0 for -0: nothing the subnet computes depends on a zero's sign)
   }
-  const double a = z < 0.0 ? -z : z;
-  const double t = 1.0 - 2.0 / (1.0 + Exp<Order::kEstrin>(2.0 * a));
+  const double t = Tanh<Order::kEstrin>(z < 0.0 ? -z : z);
   return z < 0.0 ? -t : t;
 }
 
