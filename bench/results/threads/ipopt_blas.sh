@@ -16,9 +16,6 @@ for side in A B; do
     read -r wall user sys < "$out/time"
     echo "$side, OpenBLAS threads $blas: wall $wall s, CPU $(echo "$user + $sys" | bc) s"
   done
-  /usr/bin/python3 -c "import json, sys
-a, b = (json.load(open(p)) for p in sys.argv[2:])
-a.pop('provenance'); b.pop('provenance')
-print(sys.argv[1] + ': the same model for both OpenBLAS thread counts:', a == b)" \
-    "$side" "$out/${side}default.json" "$out/${side}1.json"
+  echo "$side: the same model for both OpenBLAS thread counts:" \
+    "$(bench/same_model.py "$out/${side}default.json" "$out/${side}1.json")"
 done

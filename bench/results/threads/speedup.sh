@@ -10,8 +10,5 @@ for s in star pentagon arrow knight flower whale dog eagle; do
   bench/whole_process.sh "$runs" \
     "$sddt fit datasets/silhouettes/$s.csv --threads 2 -q -o $out/a.json" \
     "$sddt fit datasets/silhouettes/$s.csv --threads 1 -q -o $out/b.json"
-  /usr/bin/python3 -c "import json, sys
-a, b = (json.load(open(p)) for p in sys.argv[1:])
-a.pop('provenance'); b.pop('provenance')
-print('same model for both thread counts:', a == b)" "$out/a.json" "$out/b.json"
+  echo "same model for both thread counts: $(bench/same_model.py "$out/a.json" "$out/b.json")"
 done
